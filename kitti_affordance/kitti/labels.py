@@ -1,0 +1,158 @@
+"""KITTI object labels (ground truth, 15 fields) and results (detections, 16 fields with score).
+
+A line is ``type truncated occluded alpha x1 y1 x2 y2 h w l x y z ry [score]``: the 2D box in
+image_2 pixels, dimensions in metres, ``(x, y, z)`` the bottom centre of the 3D box in the
+rectified camera frame (m), ``ry`` the rotation about camera y (rad). ``DontCare`` lines are
+ignore regions: they are read and kept but never count as vehicles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from kitti_affordance.errors import BadInput
+from kitti_affordance.fileio import write_text
+
+KNOWN_TYPES = ("Car", "Van", "Truck", "Pedestrian", "Person_sitting", "Cyclist", "Tram", "Misc", "DontCare")
+
+
+@dataclass(frozen=True)
+class Object3D:
+    """One label or detection line. Box ``bbox = (x1, y1, x2, y2)`` in image_2 pixels."""
+
+    type: str
+    truncated: float
+    occluded: int
+    alpha: float
+    bbox: tuple[float, float, float, float]
+    h: float
+    w: float
+    l: float
+    x: float
+    y: float
+    z: float
+    ry: float
+    score: float | None = None
+
+    @property
+    def is_dontcare(self) -> bool:
+        return self.type == "DontCare"
+
+    @property
+    def location(self) -> np.ndarray:
+        """Bottom centre of the 3D box, rectified camera frame (m)."""
+        return np.array([self.x, self.y, self.z], dtype=np.float64)
+
+    def corners_rect(self) -> np.ndarray:
+        """8×3 corners of the 3D box in the rectified camera frame (m).
+
+        Rows 0–3 are the bottom (ground) face, 4–7 the top face, both in the order
+        (+l/2,+w/2), (+l/2,−w/2), (−l/2,−w/2), (−l/2,+w/2) in the object frame (x along l).
+        """
+        return box_corners_rect(np.array([[self.h, self.w, self.l, self.x, self.y, self.z, self.ry]]))[0]
+
+    def to_line(self) -> str:
+        """The KITTI text line (results format when ``score`` is set)."""
+        x1, y1, x2, y2 = self.bbox
+        parts = [self.type, f"{self.truncated:.2f}", f"{int(self.occluded)}", f"{self.alpha:.2f}",
+                 f"{x1:.2f}", f"{y1:.2f}", f"{x2:.2f}", f"{y2:.2f}",
+                 f"{self.h:.2f}", f"{self.w:.2f}", f"{self.l:.2f}",
+                 f"{self.x:.2f}", f"{self.y:.2f}", f"{self.z:.2f}", f"{self.ry:.2f}"]
+        if self.score is not None:
+            parts.append(f"{self.score:.4f}")
+        return " ".join(parts)
+
+
+def box_corners_rect(boxes: np.ndarray) -> np.ndarray:
+    """M×7 boxes ``(h, w, l, x, y, z, ry)`` (rect frame, bottom centre) → M×8×3 corners (m).
+
+    Vectorised form of :meth:`Object3D.corners_rect`: corner = R_y(ry) · (dx, dy, dz) + (x, y, z)
+    with dx ∈ ±l/2, dz ∈ ±w/2, dy ∈ {0 (bottom), −h (top)} (camera y points down).
+    """
+    boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
+    h, w, l, x, y, z, ry = boxes.T
+    sx = np.array([1, 1, -1, -1, 1, 1, -1, -1], dtype=np.float64)
+    sz = np.array([1, -1, -1, 1, 1, -1, -1, 1], dtype=np.float64)
+    top = np.array([0, 0, 0, 0, 1, 1, 1, 1], dtype=np.float64)
+    dx = sx[None, :] * (l[:, None] / 2)
+    dz = sz[None, :] * (w[:, None] / 2)
+    dy = -top[None, :] * h[:, None]
+    c, s = np.cos(ry)[:, None], np.sin(ry)[:, None]
+    # R_y(ry) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    cx = c * dx + s * dz + x[:, None]
+    cy = dy + y[:, None]
+    cz = -s * dx + c * dz + z[:, None]
+    return np.stack([cx, cy, cz], axis=-1)
+
+
+def parse_label_line(line: str, path: str | Path | None = None, lineno: int | None = None,
+                     results: bool | None = None) -> Object3D:
+    """Parse one line; ``results=True`` needs 16 fields, ``False`` 15, ``None`` either."""
+    fields = line.split()
+    allowed = {True: (16,), False: (15,), None: (15, 16)}[results]
+    if len(fields) not in allowed:
+        want = " or ".join(map(str, allowed))
+        raise BadInput(path, f"expected {want} fields, got {len(fields)}", lineno)
+    try:
+        nums = [float(v) for v in fields[1:]]
+    except ValueError:
+        bad = next(v for v in fields[1:] if not _is_float(v))
+        raise BadInput(path, f"field {bad[:20]!r} is not a number", lineno) from None
+    if not all(math.isfinite(v) for v in nums):
+        raise BadInput(path, "fields must be finite numbers (found nan or inf)", lineno)
+    typ = fields[0]
+    if not typ.isprintable() or not typ:
+        raise BadInput(path, "object type is not printable text", lineno)
+    trunc, occ, alpha, x1, y1, x2, y2, h, w, l, x, y, z, ry = nums[:14]
+    if typ != "DontCare":
+        if x2 < x1 or y2 < y1:
+            raise BadInput(path, f"2D box has x2 < x1 or y2 < y1 ({x1}, {y1}, {x2}, {y2})", lineno)
+        if min(h, w, l) < 0:
+            raise BadInput(path, f"negative dimensions h={h} w={w} l={l}", lineno)
+    score = nums[14] if len(nums) == 15 else None
+    return Object3D(typ, trunc, int(round(occ)), alpha, (x1, y1, x2, y2), h, w, l, x, y, z, ry, score)
+
+
+def _is_float(v: str) -> bool:
+    try:
+        float(v)
+    except ValueError:
+        return False
+    return True
+
+
+def read_labels(path: str | Path, results: bool | None = None) -> list[Object3D]:
+    """Read a ``label_2/<frame>.txt`` (or results) file; blank lines are skipped.
+
+    Any bad line is :class:`BadInput` naming the file and line, so the frame can be skipped.
+    """
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise BadInput(path, "label file not found") from None
+    except IsADirectoryError:
+        raise BadInput(path, "expected a label file, found a folder") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise BadInput(path, "not a UTF-8 text label file") from None
+    objects = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if line.strip():
+            objects.append(parse_label_line(line, path, lineno, results))
+    return objects
+
+
+def read_results(path: str | Path) -> list[Object3D]:
+    """Read a KITTI results file (16 fields, last is the score)."""
+    return read_labels(path, results=True)
+
+
+def write_labels(path: str | Path, objects: list[Object3D]) -> None:
+    """Write objects as a KITTI label/results file, atomically."""
+    write_text(path, "".join(o.to_line() + "\n" for o in objects))
