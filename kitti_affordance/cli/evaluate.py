@@ -1,0 +1,128 @@
+"""``evaluate``: score any method's predictions, or run the fused ConvNets or a baseline first.
+
+Modes (SPEC §5):
+  evaluate --targets T --predictions P --out E                 score a predictions.csv
+  evaluate --data O --near A --far B --out E [--split test]    fused near/far ConvNets
+  evaluate --data O --baseline proj [--detections D | --detector hog|oracle]
+           [--ground calib|lidar] [--model M] [--sweep-threshold] --out E
+  evaluate --compare M1 M2 ... [--out E]                       a table of metrics.json files
+Each mode prints the Table 4 row(s) on stdout and writes ``report.json`` beside its outputs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+from pathlib import Path
+
+from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.fileio import write_report
+
+log = logging.getLogger(__name__)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="evaluate", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, help="output folder E (metrics.json, predictions.csv, report.json)")
+    ap.add_argument("--method", help="method name written into metrics.json")
+    ap.add_argument("-v", "--verbose", action="store_true")
+    g = ap.add_argument_group("score a predictions file")
+    g.add_argument("--targets", type=Path, help="frame_targets.csv")
+    g.add_argument("--predictions", type=Path, help="predictions.csv")
+    g = ap.add_argument_group("ConvNets / baseline on a prepared set")
+    g.add_argument("--data", type=Path, help="prepared set O (from prepare_kitti)")
+    g.add_argument("--split", default="test", help="split of the prepared set (default test)")
+    g.add_argument("--near", type=Path, help="near-range checkpoint (best.pt)")
+    g.add_argument("--far", type=Path, help="far-range checkpoint (best.pt)")
+    g.add_argument("--fusion", type=Path, help="fusion config YAML (default: built-in, = configs/fusion.yaml)")
+    g.add_argument("--batch-size", type=int, default=32)
+    g.add_argument("--device", default=None, help="torch device (default: cuda when present, else cpu)")
+    g.add_argument("--baseline", choices=["proj"], help="detector + ground-projection baseline")
+    g.add_argument("--detections", type=Path, help="folder of KITTI results files, one per frame")
+    g.add_argument("--detector", choices=["hog", "oracle"], help="built-in detector")
+    g.add_argument("--ground", choices=["calib", "lidar"], default="calib", help="ground plane for projection")
+    g.add_argument("--model", type=Path, help="detector model file")
+    g.add_argument("--sweep-threshold", action="store_true", help="sweep the detector score threshold")
+    g = ap.add_argument_group("compare methods")
+    g.add_argument("--compare", nargs="+", type=Path, metavar="METRICS", help="metrics.json files or their folders")
+    return ap
+
+
+def _mode(ap: argparse.ArgumentParser, args: argparse.Namespace) -> str:
+    modes = []
+    if args.targets is not None or args.predictions is not None:
+        modes.append("score")
+    if args.near is not None or args.far is not None:
+        modes.append("convnet")
+    if args.baseline is not None:
+        modes.append("baseline")
+    if args.compare is not None:
+        modes.append("compare")
+    if len(modes) != 1:
+        ap.error("choose one mode: --targets/--predictions, --near/--far, --baseline or --compare")
+    mode = modes[0]
+    if mode == "score" and (args.targets is None or args.predictions is None or args.out is None):
+        ap.error("scoring needs --targets, --predictions and --out")
+    if mode == "convnet" and (args.near is None or args.far is None or args.data is None or args.out is None):
+        ap.error("the ConvNet mode needs --data, --near, --far and --out")
+    if mode == "baseline":
+        if args.data is None or args.out is None:
+            ap.error("the baseline mode needs --data and --out")
+        if args.detections is not None and args.detector is not None:
+            ap.error("give --detections or --detector, not both")
+    return mode
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``evaluate`` command."""
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    mode = _mode(ap, args)
+    setup_logging(args.verbose)
+
+    def body() -> int:
+        from kitti_affordance.eval.score import TABLE4_HEADER, format_table4_row
+
+        if mode == "score":
+            from kitti_affordance.eval.score import score_files
+
+            t0 = time.perf_counter()
+            method = args.method or args.predictions.resolve().parent.name
+            metrics = score_files(args.targets, args.predictions, args.out, method)
+            write_report(args.out, {
+                "command": "evaluate", "mode": "score",
+                "read": {"targets": str(args.targets), "predictions": str(args.predictions)},
+                "did": f"scored {metrics['n_samples']} frame x zone samples (SPEC 3)",
+                "wrote": [str(args.out / "metrics.json")],
+                "skipped": [], "dropped_not_fully_visible": metrics["dropped_not_fully_visible"],
+                "seconds": round(time.perf_counter() - t0, 3),
+            })
+            print(TABLE4_HEADER)
+            print(format_table4_row(metrics))
+            return 0
+        if mode == "convnet":
+            from kitti_affordance.evaluate import evaluate_convnet
+
+            metrics = evaluate_convnet(args.data, args.near, args.far, args.out, split=args.split,
+                                       fusion_config=args.fusion, batch_size=args.batch_size,
+                                       device=args.device, method=args.method or "ConvNet")
+            print(TABLE4_HEADER)
+            print(format_table4_row(metrics))
+            return 0
+        if mode == "baseline":
+            from kitti_affordance.baselines.evaluate import evaluate_baseline
+
+            result = evaluate_baseline(args.data, args.out, args.detector, args.detections, args.model,
+                                       args.ground, args.split, args.sweep_threshold)
+            if isinstance(result, dict) and "penalized" in result:
+                print(TABLE4_HEADER)
+                print(format_table4_row(result))
+            return 0
+        from kitti_affordance.eval.compare import compare
+
+        print(compare(args.compare, args.out))
+        return 0
+
+    return run_command("evaluate", body)

@@ -1,0 +1,1 @@
+"""Nets (near/far ConvNets) and torch datasets over prepared sets."""

@@ -1,0 +1,2 @@
+from kitti_affordance.cli.evaluate import main
+raise SystemExit(main())
