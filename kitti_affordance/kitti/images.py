@@ -1,0 +1,39 @@
+"""Camera images: PNG files ↔ RGB uint8 H×W×3 arrays (OpenCV's BGR stays at the file edge)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from kitti_affordance.errors import BadInput
+from kitti_affordance.fileio import write_bytes
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """Read an image file → H×W×3 uint8 RGB; unreadable or truncated files are :class:`BadInput`."""
+    path = Path(path)
+    try:
+        raw = np.frombuffer(path.read_bytes(), dtype=np.uint8)
+    except FileNotFoundError:
+        raise BadInput(path, "image file not found") from None
+    except IsADirectoryError:
+        raise BadInput(path, "expected an image file, found a folder") from None
+    bgr = cv2.imdecode(raw, cv2.IMREAD_COLOR) if raw.size else None
+    if bgr is None:
+        raise BadInput(path, "cannot decode image (corrupt or not an image)")
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def encode_png(rgb: np.ndarray) -> bytes:
+    """H×W×3 uint8 RGB → PNG bytes."""
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR))
+    if not ok:
+        raise ValueError("PNG encoding failed")
+    return buf.tobytes()
+
+
+def write_image(path: str | Path, rgb: np.ndarray) -> None:
+    """Write an RGB uint8 image as PNG, atomically."""
+    write_bytes(path, encode_png(rgb))

@@ -1,0 +1,3 @@
+from kitti_affordance.cli.prepare_kitti import main
+
+raise SystemExit(main())
