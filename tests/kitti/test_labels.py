@@ -1,0 +1,58 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from kitti_affordance.errors import BadInput
+from kitti_affordance.kitti.labels import Object3D, box_corners_rect, read_labels, read_results, write_labels
+
+SAMPLE = Path(__file__).resolve().parents[1] / "data" / "kitti_sample" / "training"
+
+
+def test_reads_real_frame_with_dontcare():
+    objs = read_labels(SAMPLE / "label_2" / "000001.txt")
+    assert [o.type for o in objs].count("DontCare") == 4
+    car = next(o for o in objs if o.type == "Car")
+    assert (car.h, car.w, car.l) == (1.67, 1.87, 3.69)
+    assert (car.x, car.y, car.z, car.ry) == (-16.53, 2.39, 58.49, 1.57)
+    assert car.bbox == (387.63, 181.54, 423.81, 203.12)
+    assert car.score is None
+
+
+def test_corners_by_hand():
+    # ry = 0: length along camera x; bottom face at y, top at y - h
+    c = box_corners_rect(np.array([[1.5, 2.0, 4.0, 1.0, 1.7, 10.0, 0.0]]))[0]
+    np.testing.assert_allclose(c[0], [3.0, 1.7, 11.0])
+    np.testing.assert_allclose(c[2], [-1.0, 1.7, 9.0])
+    np.testing.assert_allclose(c[4], [3.0, 0.2, 11.0])
+    # ry = pi/2: x_obj maps to -z_cam  (R_y: x' = c x + s z, z' = -s x + c z)
+    c = box_corners_rect(np.array([[1.5, 2.0, 4.0, 0.0, 0.0, 10.0, np.pi / 2]]))[0]
+    np.testing.assert_allclose(c[0], [1.0, 0.0, 8.0], atol=1e-12)
+
+
+def test_results_round_trip(tmp_path):
+    objs = [Object3D("Car", 0.0, 0, -1.5, (10.0, 20.0, 110.5, 80.25), 1.5, 1.7, 4.2, 1.0, 1.65, 20.0, -1.57, 0.8765)]
+    p = tmp_path / "000007.txt"
+    write_labels(p, objs)
+    back = read_results(p)
+    assert back[0].score == pytest.approx(0.8765)
+    assert back[0].bbox == (10.0, 20.0, 110.5, 80.25)
+    assert len(p.read_text().split()) == 16
+
+
+@pytest.mark.parametrize("line,match", [
+    ("Car 0 0 0 1 2 3", r"x\.txt:2: expected 15 or 16 fields, got 7"),
+    ("Car 0 0 0 1 2 3 4 1 1 1 1 1 abc 0", r"x\.txt:2: field 'abc' is not a number"),
+    ("Car 0 0 0 1 2 3 4 1 1 1 1 1 nan 0", r"x\.txt:2: .*finite"),
+])
+def test_bad_lines_name_file_and_line(tmp_path, line, match):
+    p = tmp_path / "x.txt"
+    p.write_text("Car 0.00 0 -1.58 587.01 173.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59\n" + line + "\n")
+    with pytest.raises(BadInput, match=match):
+        read_labels(p)
+
+
+def test_crlf_and_blank_lines(tmp_path):
+    p = tmp_path / "x.txt"
+    p.write_bytes(b"Car 0.00 0 -1.58 587.01 173.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59\r\n\r\n")
+    assert len(read_labels(p)) == 1

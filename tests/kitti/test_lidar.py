@@ -1,0 +1,67 @@
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+import pytest
+
+from kitti_affordance.errors import BadInput
+from kitti_affordance.kitti.calib import Calibration
+from kitti_affordance.kitti.labels import read_labels
+from kitti_affordance.kitti.lidar import count_points_in_boxes, fit_ground_plane, read_velodyne, write_velodyne
+
+SAMPLE = Path(__file__).resolve().parents[1] / "data" / "kitti_sample" / "training"
+
+
+def test_read_write_round_trip(tmp_path):
+    pts = np.arange(40, dtype=np.float32).reshape(10, 4)
+    write_velodyne(tmp_path / "a.bin", pts)
+    assert (tmp_path / "a.bin").stat().st_size == 160
+    np.testing.assert_array_equal(read_velodyne(tmp_path / "a.bin"), pts)
+
+
+def test_truncated_bin_is_bad_input(tmp_path):
+    p = tmp_path / "000003.bin"
+    p.write_bytes(b"\0" * 70)
+    with pytest.raises(BadInput, match=r"000003\.bin: size 70 bytes is not a multiple of 16"):
+        read_velodyne(p)
+
+
+def test_points_in_box_against_open3d():
+    """Counts inside each real box agree with open3d's oriented-box test (a different computation)."""
+    calib = Calibration.from_file(SAMPLE / "calib" / "000002.txt")
+    objs = [o for o in read_labels(SAMPLE / "label_2" / "000002.txt") if not o.is_dontcare]
+    pts = read_velodyne(SAMPLE / "velodyne" / "000002.bin")
+    counts = count_points_in_boxes(pts, objs, calib)
+    rect = calib.velo_to_rect(pts[:, :3])
+    for o, n in zip(objs, counts):
+        c, s = np.cos(o.ry), np.sin(o.ry)
+        rot = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+        centre = o.location - np.array([0, o.h / 2, 0])
+        obb = o3d.geometry.OrientedBoundingBox(centre, rot, np.array([o.l, o.h, o.w]))
+        ref = len(obb.get_point_indices_within_bounding_box(o3d.utility.Vector3dVector(rect)))
+        assert abs(int(n) - ref) <= 1, (o.type, n, ref)
+    car = counts[[o.type for o in objs].index("Car")]
+    assert car > 20  # a car 34 m ahead gets tens of HDL-64E returns
+
+
+@pytest.mark.parametrize("frame", ["000000", "000001", "000002"])
+def test_ground_plane_is_about_camera_height_below(frame):
+    calib = Calibration.from_file(SAMPLE / "calib" / f"{frame}.txt")
+    abcd, inliers = fit_ground_plane(read_velodyne(SAMPLE / "velodyne" / f"{frame}.bin"), calib)
+    assert inliers > 5000
+    assert abcd[1] < -0.99  # normal up (camera y is down)
+    # KITTI's cameras sit 1.65 m above the road: the plane passes about 1.65 m below the camera
+    assert abcd[3] == pytest.approx(1.65, abs=0.12)
+
+
+def test_ground_plane_of_a_synthetic_tilted_plane():
+    calib = Calibration.from_text((SAMPLE / "calib" / "000000.txt").read_text())
+    rng = np.random.default_rng(1)
+    x = rng.uniform(2, 35, 4000)
+    y = rng.uniform(-10, 10, 4000)
+    z = -1.73 + 0.02 * x  # rises 2 cm a metre ahead
+    pts = np.column_stack([x, y, z, np.zeros_like(x)])
+    abcd, n = fit_ground_plane(pts, calib, max_height_m=5.0)
+    rect = calib.velo_to_rect(pts[:, :3])
+    np.testing.assert_allclose(rect @ abcd[:3] + abcd[3], 0.0, atol=1e-6)
+    assert n == 4000
