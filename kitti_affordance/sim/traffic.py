@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from kitti_affordance.sim.road import Road
+from kitti_affordance.sim.scene import SHAPE_CLASS, SHAPES, draw_vehicle_attributes
 
 
 @dataclass(frozen=True)
@@ -47,13 +48,7 @@ class TrafficParams:
     lane_change_s: float = 3.5
     occupy_m: float = 0.3
     spawn_gap: float = 25.0
-    length_car: tuple[float, float] = (3.5, 4.8)
-    width_car: tuple[float, float] = (1.6, 1.85)
-    height_car: tuple[float, float] = (1.4, 1.6)
-    length_van: tuple[float, float] = (4.4, 5.0)
-    width_van: tuple[float, float] = (1.8, 2.0)
-    height_van: tuple[float, float] = (1.8, 2.0)
-    van_share: float = 0.2
+    pass_host: bool = False  # False: cars behind the host never overtake it (see docs/driving.md)
 
 
 def idm_accel(v: np.ndarray, v0: np.ndarray, gap: np.ndarray, v_lead: np.ndarray,
@@ -87,15 +82,15 @@ class Traffic:
     width: np.ndarray
     height: np.ndarray
     is_van: np.ndarray
-    body: np.ndarray
-    color: np.ndarray  # N×3 RGB floats in [0, 1]
+    body: np.ndarray  # shape id into scene.SHAPES
+    color: np.ndarray  # N×3 uint8 RGB from scene.PALETTE
     lane: np.ndarray  # lane the car is in or moving to
     lc_from: np.ndarray  # d at the start of the current lane change
     lc_t: np.ndarray  # seconds into the lane change, −1 when none
     next_decision: np.ndarray
     rng: np.random.Generator
-    bodies: tuple[int, ...] = (0,)
-    colors: np.ndarray | None = None
+    bodies: tuple[int, ...] = tuple(range(len(SHAPES)))  # allowed shape ids
+    colors: np.ndarray | None = None  # allowed PALETTE indices (None: all)
     t: float = 0.0
     lane_changes: int = 0
     accel: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -103,7 +98,7 @@ class Traffic:
     # ------------------------------------------------------------------ creation
     @classmethod
     def populate(cls, road: Road, host_s: float, host_d: float, params: TrafficParams,
-                 rng: np.random.Generator, bodies: tuple[int, ...] = (0,),
+                 rng: np.random.Generator, bodies: tuple[int, ...] = tuple(range(len(SHAPES))),
                  colors: np.ndarray | None = None) -> "Traffic":
         """Place ``density`` cars per km per lane in the window around the host, clear of it."""
         p = params
@@ -125,7 +120,7 @@ class Traffic:
         n = len(s)
         t = cls(road=road, params=p, s=s, d=road.lane_center(lane), v=np.zeros(n),
                 v_des=np.zeros(n), length=np.zeros(n), width=np.zeros(n), height=np.zeros(n),
-                is_van=np.zeros(n, bool), body=np.zeros(n, np.int64), color=np.zeros((n, 3)),
+                is_van=np.zeros(n, bool), body=np.zeros(n, np.int64), color=np.zeros((n, 3), np.uint8),
                 lane=lane, lc_from=np.zeros(n), lc_t=np.full(n, -1.0),
                 next_decision=rng.uniform(0.0, p.decision_period, n), rng=rng,
                 bodies=tuple(bodies), colors=colors)
@@ -135,20 +130,15 @@ class Traffic:
         return t
 
     def _draw_cars(self, idx: np.ndarray) -> None:
-        """Draw size, kind, body, colour and desired speed of cars ``idx``."""
-        p, rng, m = self.params, self.rng, len(idx)
-        van = rng.random(m) < p.van_share
-        pick = lambda car, vn: np.where(van, rng.uniform(*vn, m), rng.uniform(*car, m))  # noqa: E731
-        self.is_van[idx] = van
-        self.length[idx] = pick(p.length_car, p.length_van)
-        self.width[idx] = pick(p.width_car, p.width_van)
-        self.height[idx] = pick(p.height_car, p.height_van)
-        self.body[idx] = rng.choice(np.asarray(self.bodies), m)
-        if self.colors is not None and len(self.colors):
-            self.color[idx] = self.colors[rng.integers(0, len(self.colors), m)]
-        else:
-            self.color[idx] = rng.uniform(0.05, 0.95, (m, 3))
-        self.v_des[idx] = rng.uniform(*p.speed_kmh, m) / 3.6
+        """Draw body shape, size (KITTI-like, per shape), colour and desired speed of cars ``idx``."""
+        m = len(idx)
+        lwh, shape, colour = draw_vehicle_attributes(self.rng, m, np.asarray(self.bodies),
+                                                     self.colors)
+        self.length[idx], self.width[idx], self.height[idx] = lwh[:, 0], lwh[:, 1], lwh[:, 2]
+        self.body[idx] = shape
+        self.color[idx] = colour
+        self.is_van[idx] = np.array([SHAPE_CLASS[int(k)] == "Van" for k in shape], bool)
+        self.v_des[idx] = self.rng.uniform(*self.params.speed_kmh, m) / 3.6
 
     # ------------------------------------------------------------------ geometry helpers
     def heading_offset(self) -> np.ndarray:
@@ -211,6 +201,11 @@ class Traffic:
         occ = self._occupancy(d, Wd)
         idx = np.arange(n)
         lead, g, _, _ = self._leaders(s, L, occ[:n], occ, s[:n], L[:n], idx)
+        if not p.pass_host:  # the paper's premise "the host is faster than the traffic"
+            g_host = s[n] - self.s - 0.5 * (self.length + L[n])
+            virtual = (self.s < s[n]) & (g_host < g)
+            lead = np.where(virtual, n, lead)
+            g = np.where(virtual, g_host, g)
         v_lead = np.where(lead >= 0, v[np.maximum(lead, 0)], v[:n])
         acc = idm_accel(self.v, self.v_des, g, v_lead, p)
         if np.any(self.t + dt >= self.next_decision):

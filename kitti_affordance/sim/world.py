@@ -15,6 +15,7 @@ import numpy as np
 
 from kitti_affordance.sim.affordance import compute_indicators
 from kitti_affordance.sim.road import Road
+from kitti_affordance.sim.scene import SHAPES, Scene, scene_from_frenet
 from kitti_affordance.sim.traffic import Traffic, TrafficParams
 from kitti_affordance.sim.vehicle import (HostCar, HostState, VehicleParams, boxes_overlap,
                                           footprint_corners)
@@ -45,7 +46,7 @@ class World:
     @classmethod
     def random(cls, rng: np.random.Generator, n_lanes: int | None = None, length: float = 3000.0,
                traffic: TrafficParams | None = None, host: VehicleParams | None = None,
-               start_speed: float = 15.0, bodies: tuple[int, ...] = (0,),
+               start_speed: float = 15.0, bodies: tuple[int, ...] = tuple(range(len(SHAPES))),
                colors: np.ndarray | None = None, road: Road | None = None) -> "World":
         """A random road (``Road.random``) of ``length`` m, the host centred in a random lane
         100 m after the start at ``start_speed`` m/s, and traffic around it."""
@@ -87,6 +88,13 @@ class World:
         xy = self.road.frenet_to_world(tr.s[idx], tr.d[idx])
         yaw = self.road.heading(tr.s[idx]) + tr.heading_offset()[idx]
         return xy.reshape(-1, 2), yaw
+
+    def scene(self) -> Scene:
+        """The camera's view of the world now (host frame origin at the host centre)."""
+        st, tr = self.host.state, self.traffic
+        lwh = np.stack([tr.length, tr.width, tr.height], axis=1)
+        return scene_from_frenet(self.road, st.s, st.d, st.theta, tr.s, tr.d,
+                                 tr.heading_offset(), lwh, tr.body, tr.color)
 
     def collisions_now(self) -> np.ndarray:
         """Indices of traffic cars whose footprint overlaps the host's now."""

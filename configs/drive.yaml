@@ -1,0 +1,12 @@
+# drive: closed-loop highway driving (kitti_affordance.drive.DriveConfig)
+n_lanes: 3
+traffic_density: 12.0        # cars per km per lane around the host
+traffic_speed_min_kmh: 40.0  # per-car desired speed, uniform (the host cruises at 72 km/h)
+traffic_speed_max_kmh: 62.0
+start_speed_kmh: 54.0
+control_hz: 10.0             # perception + controller rate (the paper's 10 Hz)
+physics_hz: 50.0
+camera: torcs                # 280x210, the affordance net's view
+max_sim_s_per_km: 600.0
+device: cpu
+video_every: 1

@@ -1,0 +1,3 @@
+from kitti_affordance.cli.drive import main
+
+raise SystemExit(main())
