@@ -13,7 +13,7 @@ import numpy as np
 from kitti_affordance.errors import BadInput
 from kitti_affordance.fileio import write_bytes
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.labels import Object3D
+from kitti_affordance.kitti.labels import Object3D, box_corners_rect
 
 _POINT = np.dtype("<f4")
 
@@ -60,27 +60,38 @@ def points_in_box_mask(pts_rect: np.ndarray, obj: Object3D) -> np.ndarray:
 
 
 def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: Calibration) -> np.ndarray:
-    """Number of LiDAR points inside each object's 3D box (one int per object; 0 for DontCare)."""
-    if not objects:
-        return np.zeros(0, dtype=np.int64)
-    pts_rect = calib.velo_to_rect(pts_velo[:, :3])
+    """Number of LiDAR points inside each object's 3D box (one int per object; 0 for DontCare).
+
+    Each box is first bounded in the LiDAR frame (its corners' axis-aligned bounds), so the exact
+    test runs on the few points inside those bounds only.
+    """
     counts = np.zeros(len(objects), dtype=np.int64)
-    for i, obj in enumerate(objects):  # one vectorised test per box, not per point
-        if obj.is_dontcare:
-            continue
-        near = np.abs(pts_rect[:, 2] - obj.z) <= max(obj.l, obj.w)  # cheap prefilter on depth
-        counts[i] = int(points_in_box_mask(pts_rect[near], obj).sum())
+    keep = [i for i, o in enumerate(objects) if not o.is_dontcare]
+    if not keep:
+        return counts
+    boxes = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in (objects[i] for i in keep)])
+    corners_velo = calib.rect_to_velo(box_corners_rect(boxes).reshape(-1, 3)).reshape(-1, 8, 3)
+    lo, hi = corners_velo.min(axis=1), corners_velo.max(axis=1)
+    p = np.asarray(pts_velo)[:, :3]
+    for k, i in enumerate(keep):  # one vectorised test per box, not per point
+        inside = np.all((p >= lo[k]) & (p <= hi[k]), axis=1)
+        if inside.any():
+            counts[i] = int(points_in_box_mask(calib.velo_to_rect(p[inside]), objects[i]).sum())
     return counts
 
 
 def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: float = 40.0,
                      half_width_m: float = 15.0, max_height_m: float = -1.0,
-                     distance_threshold_m: float = 0.15, iterations: int = 500,
-                     seed: int = 0) -> tuple[np.ndarray, int]:
+                     distance_threshold_m: float = 0.15, iterations: int = 200,
+                     max_points: int = 4000, seed: int = 0) -> tuple[np.ndarray, int]:
     """Fit the ground plane of one scan with open3d's RANSAC (``segment_plane``).
 
     Uses points ahead of the car (0 < x_velo < ``max_range_m``, |y_velo| < ``half_width_m``)
-    below the sensor (z_velo < ``max_height_m``). Returns ``(abcd, inliers)``: the plane
+    below the sensor (z_velo < ``max_height_m``); RANSAC runs on at most ``max_points`` of them
+    (an even stride, so reruns agree), and the plane is then refit by least squares to every
+    selected point within ``distance_threshold_m``, repeated until the inlier set is stable.
+    RANSAC runs every iteration (``probability=1``): open3d's early stop makes its
+    multithreaded result vary from run to run, and reruns must give the same bytes. Returns ``(abcd, inliers)``: the plane
     ``a·x + b·y + c·z + d = 0`` in the **rectified camera frame** with unit normal pointing up
     (b < 0, camera y is down), and the inlier count. Too few points → ``(NaN×4, 0)``.
     """
@@ -92,12 +103,25 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     if len(sel) < 50:
         return np.full(4, np.nan), 0
     pts_rect = calib.velo_to_rect(sel)
+    stride = max(1, int(np.ceil(len(pts_rect) / max_points)))
     o3d.utility.random.seed(seed)
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts_rect))
-    plane, inliers = cloud.segment_plane(distance_threshold=distance_threshold_m, ransac_n=3,
-                                         num_iterations=iterations)
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts_rect[::stride]))
+    plane, _ = cloud.segment_plane(distance_threshold=distance_threshold_m, ransac_n=3,
+                                   num_iterations=iterations, probability=1.0)
     abcd = np.asarray(plane, dtype=np.float64)
     abcd /= np.linalg.norm(abcd[:3])
+    inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
+    for _ in range(10):  # least-squares refits until the inlier set is stable
+        if inl.sum() < 3:
+            break
+        q = pts_rect[inl]
+        centre = q.mean(axis=0)
+        normal = np.linalg.svd(q - centre, full_matrices=False)[2][-1]
+        abcd = np.append(normal, -normal @ centre)
+        new_inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
+        if np.array_equal(new_inl, inl):
+            break
+        inl = new_inl
     if abcd[1] > 0:
         abcd = -abcd
-    return abcd, len(inliers)
+    return abcd, int(inl.sum())
