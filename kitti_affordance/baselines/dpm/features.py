@@ -1,0 +1,172 @@
+"""Felzenszwalb's 31-dimensional HOG features and the feature pyramid of the DPM detector.
+
+Per ``sbin``×``sbin`` pixel cell (image pixels at the level's scale):
+
+* gradients with the centred ``[-1, 0, 1]`` filter (OpenCV ``Sobel`` with ``ksize=1``) on each
+  RGB channel; per pixel the channel with the largest magnitude wins;
+* the orientation is snapped to the nearest of 18 contrast-sensitive bins (20° each);
+* votes go to the four nearest cells with bilinear weights in space (computed exactly by
+  summing into half-cells and filtering the half-cell grid with ``[1, 3, 3, 1] / 4``);
+* each cell is normalised by the energy of the four 2×2 cell blocks that contain it, clipped at
+  0.2, and reduced to 18 sensitive + 9 insensitive orientation features (summed over the four
+  normalisations, × 0.5) + 4 texture features (the sum over the 18 sensitive bins of each
+  normalisation, × 0.2357), as in Felzenszwalb et al., PAMI 2010 and their ``features.cc``.
+
+Output maps have one cell per ``sbin`` pixels: map cell ``(i, j)`` covers pixel rows
+``[i·sbin, (i+1)·sbin)`` and columns ``[j·sbin, (j+1)·sbin)`` of the level's image. The outer
+ring of cells (which has no full 2×2 neighbourhood) is zero, as is Felzenszwalb's padding.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+NUM_FEATURES = 31
+_N_ORIENT = 18
+_CLIP = 0.2
+_TEXTURE_SCALE = 0.2357
+_EPS = 1e-4
+
+
+@functools.lru_cache(maxsize=64)
+def _half_cell_index(h: int, w: int, half: int) -> np.ndarray:
+    """Per pixel, ``half_cell_id * 18`` for an ``h``×``w`` image with ``half``-pixel half-cells."""
+    hy = np.arange(h) // half
+    hx = np.arange(w) // half
+    w2 = w // half
+    idx = (hy[:, None] * w2 + hx[None, :]) * _N_ORIENT
+    idx.setflags(write=False)
+    return idx.astype(np.int64)
+
+
+def orientation_histograms(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
+    """Bilinearly interpolated 18-bin gradient histograms per cell → ``Hc×Wc×18`` float32.
+
+    ``Hc = H // sbin``, ``Wc = W // sbin``; pixels beyond the last whole cell are dropped.
+    ``sbin`` must be even (half-cells of ``sbin/2`` pixels).
+    """
+    if sbin % 2:
+        raise ValueError(f"sbin must be even, got {sbin}")
+    hc, wc = rgb.shape[0] // sbin, rgb.shape[1] // sbin
+    if hc < 1 or wc < 1:
+        return np.zeros((max(hc, 0), max(wc, 0), _N_ORIENT), np.float32)
+    img = np.ascontiguousarray(rgb[: hc * sbin, : wc * sbin])
+    if img.dtype != np.uint8:
+        img = img.astype(np.float32)
+    planes = cv2.split(img) if img.ndim == 3 else [img]
+    dxs = [cv2.Sobel(p, cv2.CV_32F, 1, 0, ksize=1, borderType=cv2.BORDER_REPLICATE) for p in planes]
+    dys = [cv2.Sobel(p, cv2.CV_32F, 0, 1, ksize=1, borderType=cv2.BORDER_REPLICATE) for p in planes]
+    gx, gy = dxs[0], dys[0]
+    mag = cv2.magnitude(gx, gy)
+    for gx2, gy2 in zip(dxs[1:], dys[1:]):  # per pixel, the colour channel of largest magnitude
+        mag2 = cv2.magnitude(gx2, gy2)
+        wins = cv2.compare(mag2, mag, cv2.CMP_GT)
+        cv2.copyTo(gx2, wins, gx)
+        cv2.copyTo(gy2, wins, gy)
+        mag = cv2.max(mag, mag2)
+    ang = cv2.phase(gx, gy)  # [0, 2π), image axes (v down)
+    obin = (ang * np.float32(_N_ORIENT / (2 * np.pi)) + np.float32(0.5)).astype(np.int64)
+    obin[obin >= _N_ORIENT] = 0
+    half = sbin // 2
+    h2, w2 = 2 * hc, 2 * wc
+    idx = _half_cell_index(hc * sbin, wc * sbin, half) + obin
+    hist = np.bincount(idx.ravel(), weights=mag.ravel(), minlength=h2 * w2 * _N_ORIENT)
+    hist = hist.reshape(h2, w2, _N_ORIENT).astype(np.float32)
+    # bilinear voting: cell i gets half-cells 2i-1, 2i, 2i+1, 2i+2 with weights 1/4, 3/4, 3/4, 1/4
+    hp = np.pad(hist, ((1, 1), (1, 1), (0, 0)))
+    wts = (0.25, 0.75, 0.75, 0.25)
+    rows = sum(wt * hp[k: k + h2: 2] for k, wt in enumerate(wts))
+    return sum(wt * rows[:, k: k + w2: 2] for k, wt in enumerate(wts)).astype(np.float32)
+
+
+def hog31(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
+    """Felzenszwalb HOG of an RGB (or grey) image → ``(H//sbin)×(W//sbin)×31`` float32 map."""
+    hist = orientation_histograms(rgb, sbin)
+    hc, wc = hist.shape[:2]
+    out = np.zeros((hc, wc, NUM_FEATURES), np.float32)
+    if hc < 3 or wc < 3:
+        return out
+    insens = hist[..., :9] + hist[..., 9:]
+    energy = (insens * insens).sum(axis=2)
+    block = energy[:-1, :-1] + energy[1:, :-1] + energy[:-1, 1:] + energy[1:, 1:]  # (hc-1)×(wc-1)
+    inv = 1.0 / np.sqrt(block + _EPS)
+    # interior cells (1..hc-2): the four blocks whose top-left cell is (y-1|y, x-1|x)
+    norms = (inv[1:, 1:], inv[1:, :-1], inv[:-1, 1:], inv[:-1, :-1])
+    sens_c = hist[1:-1, 1:-1]
+    ins_c = insens[1:-1, 1:-1]
+    feat = out[1:-1, 1:-1]
+    for k, n in enumerate(norms):
+        hs = np.minimum(sens_c * n[..., None], _CLIP)
+        feat[..., :18] += 0.5 * hs
+        feat[..., 18:27] += 0.5 * np.minimum(ins_c * n[..., None], _CLIP)
+        feat[..., 27 + k] = _TEXTURE_SCALE * hs.sum(axis=2)
+    return out
+
+
+@dataclass(frozen=True)
+class Pyramid:
+    """A feature pyramid of one image.
+
+    ``feats[j]`` is a 31-channel HOG map whose cells are ``sbin / scales[j]`` original pixels
+    wide. Root filters run on levels ``j ≥ interval``; the part filters of root level ``j``
+    run on level ``j - interval`` (twice the resolution). Levels ``j < interval`` are computed
+    with ``sbin/2`` cells on the image scaled by ``scales[j] / 2``.
+    """
+
+    feats: tuple[np.ndarray, ...]
+    scales: tuple[float, ...]
+    interval: int
+    sbin: int
+    image_shape: tuple[int, int]
+    n_part: int
+
+    def root_levels(self) -> list[tuple[float, int, int]]:
+        """``(root scale, root map index, part map index)`` for every root level."""
+        n_part = self.n_part
+        out = []
+        for k in range(len(self.feats) - n_part):
+            part = k if k < self.interval else n_part + k - self.interval
+            out.append((self.scales[n_part + k], n_part + k, part))
+        return out
+
+
+def feature_pyramid(rgb: np.ndarray, sbin: int = 8, interval: int = 4, max_scale: float = 1.0,
+                    min_root_cells: tuple[int, int] = (4, 4), min_scale: float = 0.0) -> Pyramid:
+    """Build the pyramid for root scales ``max_scale · 2^(-k/interval)``, k = 0, 1, …
+
+    Stops when a level's map is smaller than ``min_root_cells`` (rows, cols) or the scale falls
+    below ``min_scale`` (scale = level pixels per original pixel).
+    """
+    h, w = rgb.shape[:2]
+    root_scales = []
+    k = 0
+    while True:
+        s = max_scale * 2.0 ** (-k / interval)
+        if s < min_scale or int(h * s) // sbin < min_root_cells[0] or int(w * s) // sbin < min_root_cells[1]:
+            break
+        root_scales.append(s)
+        k += 1
+    images: dict[int, np.ndarray] = {}
+
+    def scaled(k: int) -> np.ndarray:
+        if k not in images:
+            s = root_scales[k]
+            size = (max(1, int(round(w * s))), max(1, int(round(h * s))))
+            images[k] = rgb if abs(s - 1.0) < 1e-9 else cv2.resize(
+                rgb, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
+        return images[k]
+
+    feats: list[np.ndarray] = []
+    scales: list[float] = []
+    for k in range(min(interval, len(root_scales))):  # part levels of the first octave
+        feats.append(hog31(scaled(k), sbin // 2))
+        scales.append(2.0 * root_scales[k])
+    for k in range(len(root_scales)):
+        feats.append(hog31(scaled(k), sbin))
+        scales.append(root_scales[k])
+        images.pop(k - interval, None)
+    return Pyramid(tuple(feats), tuple(scales), interval, sbin, (h, w), min(interval, len(root_scales)))
