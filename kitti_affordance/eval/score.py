@@ -25,11 +25,10 @@ import pandas as pd
 
 from kitti_affordance.errors import BadInput
 from kitti_affordance.fileio import write_json
+from kitti_affordance.targets import X_REF, ZONES
 
 log = logging.getLogger(__name__)
 
-ZONES = ("left", "central", "right")
-X_REF = {"left": -6.8, "central": 0.0, "right": 6.8}
 MAX_Y = 50.0  # metres: the scoring horizon of the paper
 
 TARGET_REQUIRED = ("frame_id", "zone", "present", "x", "y", "fully_visible")

@@ -1,0 +1,62 @@
+"""``train CONFIG --data O --work-dir W [--resume]``: train the net that the config's ``kind`` names.
+
+Kinds: ``near`` and ``far`` (the range ConvNets, :func:`kitti_affordance.train.train_range`),
+``dpm`` (the DPM-style baseline detector). Each kind's trainer is imported only when chosen.
+Runs under ``torchrun --nproc_per_node=N`` as well (DistributedDataParallel).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.config import read_yaml_mapping
+from kitti_affordance.errors import BadInput
+
+
+def _range(config: Path, data: Path, work: Path, resume: bool) -> dict[str, Any]:
+    from kitti_affordance.train import train_range
+
+    return train_range(config, data, work, resume=resume)
+
+
+def _dpm(config: Path, data: Path, work: Path, resume: bool) -> dict[str, Any]:
+    from kitti_affordance.baselines.dpm.train import train_dpm
+
+    return train_dpm(config, data, work)
+
+
+# kind (the config's ``kind`` key) → trainer(config_path, data_root, work_dir, resume)
+TRAINERS: dict[str, Callable[[Path, Path, Path, bool], dict[str, Any]]] = {
+    "near": _range,
+    "far": _range,
+    "dpm": _dpm,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``train`` command."""
+    ap = argparse.ArgumentParser(prog="train", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("config", type=Path, help="flat YAML config (configs/near.yaml, configs/far.yaml, …)")
+    ap.add_argument("--data", type=Path, required=True, help="prepared set O (from prepare_kitti)")
+    ap.add_argument("--work-dir", type=Path, required=True, help="folder W for checkpoints and logs")
+    ap.add_argument("--resume", action="store_true", help="continue from W/last.pt")
+    ap.add_argument("-v", "--verbose", action="store_true")
+    args = ap.parse_args(argv)
+    setup_logging(args.verbose)
+
+    def body() -> int:
+        kind = read_yaml_mapping(args.config).get("kind", "near")
+        if kind not in TRAINERS:
+            raise BadInput(args.config, f"kind {kind!r} has no trainer; known: {', '.join(TRAINERS)}")
+        summary = TRAINERS[kind](args.config, args.data, args.work_dir, args.resume)
+        if isinstance(summary, dict) and "best_val_mae" in summary:
+            print(f"{kind}: {summary.get('did', '')}; best val MAE "
+                  f"{summary['best_val_mae'] if summary['best_val_mae'] is not None else 'n/a'}")
+        return 0
+
+    return run_command("train", body)

@@ -1,0 +1,2 @@
+from kitti_affordance.cli.train import main
+raise SystemExit(main())
