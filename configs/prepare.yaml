@@ -8,4 +8,4 @@ fully_visible_max_truncation: 0.01
 lidar_height_m: 1.73
 plane_max_range_m: 40.0
 plane_distance_threshold_m: 0.15
-plane_iterations: 200
+plane_iterations: 100

@@ -58,7 +58,7 @@ class PrepareConfig:
     lidar_height_m: float = 1.73
     plane_max_range_m: float = 40.0
     plane_distance_threshold_m: float = 0.15
-    plane_iterations: int = 200
+    plane_iterations: int = 100
 
 
 # ----------------------------------------------------------------------------- net inputs

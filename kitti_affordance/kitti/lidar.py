@@ -72,9 +72,12 @@ def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: 
     boxes = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in (objects[i] for i in keep)])
     corners_velo = calib.rect_to_velo(box_corners_rect(boxes).reshape(-1, 3)).reshape(-1, 8, 3)
     lo, hi = corners_velo.min(axis=1), corners_velo.max(axis=1)
-    p = np.asarray(pts_velo)[:, :3]
+    p = np.asarray(pts_velo, dtype=np.float32)[:, :3]
+    x, y, z = p[:, 0], p[:, 1], p[:, 2]
+    lo, hi = lo.astype(np.float32), hi.astype(np.float32)
     for k, i in enumerate(keep):  # one vectorised test per box, not per point
-        inside = np.all((p >= lo[k]) & (p <= hi[k]), axis=1)
+        inside = ((x >= lo[k, 0]) & (x <= hi[k, 0]) & (y >= lo[k, 1]) & (y <= hi[k, 1])
+                  & (z >= lo[k, 2]) & (z <= hi[k, 2]))
         if inside.any():
             counts[i] = int(points_in_box_mask(calib.velo_to_rect(p[inside]), objects[i]).sum())
     return counts
@@ -82,8 +85,8 @@ def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: 
 
 def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: float = 40.0,
                      half_width_m: float = 15.0, max_height_m: float = -1.0,
-                     distance_threshold_m: float = 0.15, iterations: int = 200,
-                     max_points: int = 4000, seed: int = 0) -> tuple[np.ndarray, int]:
+                     distance_threshold_m: float = 0.15, iterations: int = 100,
+                     max_points: int = 2000, seed: int = 0) -> tuple[np.ndarray, int]:
     """Fit the ground plane of one scan with open3d's RANSAC (``segment_plane``).
 
     Uses points ahead of the car (0 < x_velo < ``max_range_m``, |y_velo| < ``half_width_m``)
@@ -97,7 +100,7 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     """
     import open3d as o3d
 
-    p = np.asarray(pts_velo, dtype=np.float64)[:, :3]
+    p = np.asarray(pts_velo, dtype=np.float32)[:, :3]
     keep = (p[:, 0] > 0) & (p[:, 0] < max_range_m) & (np.abs(p[:, 1]) < half_width_m) & (p[:, 2] < max_height_m)
     sel = p[keep]
     if len(sel) < 50:
@@ -111,12 +114,13 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     abcd = np.asarray(plane, dtype=np.float64)
     abcd /= np.linalg.norm(abcd[:3])
     inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
-    for _ in range(10):  # least-squares refits until the inlier set is stable
+    for _ in range(5):  # least-squares refits until the inlier set is stable
         if inl.sum() < 3:
             break
         q = pts_rect[inl]
         centre = q.mean(axis=0)
-        normal = np.linalg.svd(q - centre, full_matrices=False)[2][-1]
+        d = q - centre
+        normal = np.linalg.eigh(d.T @ d)[1][:, 0]  # smallest principal axis
         abcd = np.append(normal, -normal @ centre)
         new_inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
         if np.array_equal(new_inl, inl):
