@@ -1,0 +1,32 @@
+"""``make_synthetic_kitti --out O --frames N --seed S [--workers W] [--config C]`` (SPEC §5)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from kitti_affordance.cli.common import run_command, setup_logging
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write a synthetic KITTI-layout data set from the bundled highway simulator."""
+    parser = argparse.ArgumentParser(prog="make_synthetic_kitti", description=main.__doc__)
+    parser.add_argument("--out", type=Path, required=True, help="output folder (gets training/, ImageSets/)")
+    parser.add_argument("--frames", type=int, required=True, help="number of frames")
+    parser.add_argument("--seed", type=int, required=True, help="random seed (same seed → same bytes)")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--config", type=Path, default=None, help="flat YAML (see configs/synthetic.yaml)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("-v", "--verbose", action="store_true")
+    args = parser.parse_args(argv)
+    setup_logging(args.verbose)
+
+    def body() -> int:
+        from kitti_affordance.config import load_config
+        from kitti_affordance.sim.export import SyntheticConfig, make_synthetic_kitti
+
+        cfg = load_config(args.config, SyntheticConfig) if args.config else SyntheticConfig()
+        make_synthetic_kitti(args.out, args.frames, args.seed, args.workers, cfg, progress=not args.no_progress)
+        return 0
+
+    return run_command("make_synthetic_kitti", body)
