@@ -1,0 +1,45 @@
+"""drive --perception gt: 2 km in traffic without collision and with a lane change; drive.json."""
+
+import json
+
+import pytest
+
+from kitti_affordance.cli.drive import main
+
+SPEC_KEYS = {"km", "collisions", "collisions_per_100km", "lane_changes", "offroad_s",
+             "mean_abs_center_offset_m", "p95_abs_center_offset_m", "mean_speed_kmh", "min_gap_m",
+             "min_ttc_s", "max_long_accel", "max_lat_accel", "max_jerk", "perception", "seed"}
+
+
+def test_gt_drive_2km_with_traffic(tmp_path):
+    out = tmp_path / "run" / "drive.json"
+    assert main(["--perception", "gt", "--km", "2", "--seed", "0", "--out", str(out), "--no-progress"]) == 0
+    res = json.loads(out.read_text())
+    assert SPEC_KEYS <= set(res)
+    assert res["km"] >= 2.0 and res["perception"] == "gt" and res["seed"] == 0
+    assert res["traffic_cars"] > 10  # there was traffic
+    assert res["collisions"] == 0 and res["collisions_per_100km"] == 0
+    assert res["lane_changes"] >= 1
+    assert res["offroad_s"] == 0
+    assert res["p95_abs_center_offset_m"] < 0.3
+    assert 40.0 < res["mean_speed_kmh"] <= 72.5
+    assert res["min_gap_m"] > 2.0
+    report = json.loads((out.parent / "report.json").read_text())
+    assert report["command"] == "drive" and report["seconds"] > 0
+
+
+def test_same_seed_same_drive(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    for p in (a, b):
+        assert main(["--perception", "gt", "--km", "0.3", "--seed", "5", "--out", str(p), "--no-progress"]) == 0
+    assert a.read_text() == b.read_text()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--perception", "gt", "--km", "-1"], "km must be > 0"),
+    (["--perception", "convnet", "--km", "1"], "needs --checkpoint"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, needle):
+    assert main(argv + ["--out", str(tmp_path / "d.json"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]
