@@ -139,3 +139,14 @@ def test_torchrun_two_gloo_ranks_end_with_equal_weights(tmp_path, prepared):
     assert start["iteration"] == 4 and start["world_size"] == 2
     for k, v in r0["params"].items():
         assert torch.equal(v, r1["params"][k]), k
+
+
+@pytest.mark.parametrize("name", ["near", "far", "near_small", "far_small"])
+def test_shipped_configs_load(name):
+    from kitti_affordance.config import load_config
+
+    path = Path(__file__).resolve().parents[1] / "configs" / f"{name}.yaml"
+    cfg = load_config(path, TrainConfig)
+    assert cfg.kind == name.split("_")[0]
+    if "small" not in name:  # the paper's settings
+        assert (cfg.model, cfg.optimizer, cfg.lr, cfg.batch_size, cfg.iterations) == ("paper", "sgd", 0.01, 64, 50000)
