@@ -29,11 +29,19 @@ def _dpm(config: Path, data: Path, work: Path, resume: bool) -> dict[str, Any]:
     return train_dpm(config, data, work)
 
 
+def _affordance(config: Path, data: Path, work: Path, resume: bool) -> dict[str, Any]:
+    from kitti_affordance.train_affordance import train_affordance
+
+    return train_affordance(config, data, work, resume=resume)
+
+
 # kind (the config's ``kind`` key) → trainer(config_path, data_root, work_dir, resume)
 TRAINERS: dict[str, Callable[[Path, Path, Path, bool], dict[str, Any]]] = {
     "near": _range,
     "far": _range,
     "dpm": _dpm,
+    "affordance": _affordance,
+    "reflex": _affordance,
 }
 
 
