@@ -127,8 +127,7 @@ class Lidar:
         noise = np.clip(rng.standard_normal(t.shape) * spec.range_noise, -spec.noise_clip, spec.noise_clip)
         # ground hits keep z = 0 exactly up to noise along the ray; vehicle hits stay on their faces ± noise
         t = np.maximum(t + noise, 0.0)
-        pts = d[keep] * t[:, None]
-        pts[:, 2] += spec.height
+        pts = d[keep] * t[:, None]  # the rays start at the LiDAR origin
         inten = np.where(what < 0, 0.2 + 0.1 * cos_inc[keep], 0.0)
         if len(veh):
             bright = veh.colour.astype(np.float64).mean(axis=1) / 255.0

@@ -229,8 +229,9 @@ class Road:
     def lane_of(self, d: np.ndarray) -> np.ndarray:
         """Lane index (int array, 0 = rightmost) of Frenet offsets ``d`` (m); −1 off the lanes."""
         d = np.atleast_1d(np.asarray(d, dtype=np.float64))
-        lane = np.floor(d / self.lane_width).astype(np.int64)
-        lane[(d < 0) | (d >= self.width) | ~np.isfinite(d)] = -1
+        off = (d < 0) | (d >= self.width) | ~np.isfinite(d)
+        lane = np.floor(np.where(off, 0.0, d) / self.lane_width).astype(np.int64)
+        lane[off] = -1
         return lane
 
     # ------------------------------------------------------------------ drawing
