@@ -57,7 +57,7 @@ def read_split_file(path: str | Path) -> list[str]:
         tok = line.strip()
         if not tok:
             continue
-        if not tok.isdigit():
+        if not (tok.isascii() and tok.isdigit()):  # "٣".isdigit() is True too
             raise BadInput(path, f"frame id {tok[:20]!r} is not a number", lineno)
         ids.append(tok.zfill(6))
     return ids
