@@ -253,6 +253,8 @@ def prepare_kitti(root: str | Path, out: str | Path, split: str | None = None, w
     log.info("%d frames (%d cached), %d workers", len(todo_ids), len(todo_ids) - len(tasks), workers)
     bar = tqdm(total=len(tasks), desc="prepare_kitti", unit="frame", disable=not progress)
     if workers > 1 and len(tasks) > 1:
+        import open3d  # noqa: F401  (imported once here, so forked workers don't each pay ~1 s)
+
         ctx = mp.get_context("fork")
         with ctx.Pool(workers, initializer=_init_worker, initargs=(split_dir, out, cfg)) as pool:
             for _ in pool.imap_unordered(_work, tasks, chunksize=4):

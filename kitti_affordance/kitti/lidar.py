@@ -92,7 +92,7 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     Uses points ahead of the car (0 < x_velo < ``max_range_m``, |y_velo| < ``half_width_m``)
     below the sensor (z_velo < ``max_height_m``); RANSAC runs on at most ``max_points`` of them
     (an even stride, so reruns agree), and the plane is then refit by least squares to every
-    selected point within ``distance_threshold_m``, repeated until the inlier set is stable.
+    point (of up to 4× as many) within ``distance_threshold_m``, repeated until the inlier set is stable.
     RANSAC runs every iteration (``probability=1``): open3d's early stop makes its
     multithreaded result vary from run to run, and reruns must give the same bytes. Returns ``(abcd, inliers)``: the plane
     ``a·x + b·y + c·z + d = 0`` in the **rectified camera frame** with unit normal pointing up
@@ -107,25 +107,28 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
         return np.full(4, np.nan), 0
     pts_rect = calib.velo_to_rect(sel)
     stride = max(1, int(np.ceil(len(pts_rect) / max_points)))
+    sub = np.ascontiguousarray(pts_rect[::stride])
     o3d.utility.random.seed(seed)
-    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts_rect[::stride]))
+    cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(sub))
     plane, _ = cloud.segment_plane(distance_threshold=distance_threshold_m, ransac_n=3,
                                    num_iterations=iterations, probability=1.0)
     abcd = np.asarray(plane, dtype=np.float64)
     abcd /= np.linalg.norm(abcd[:3])
-    inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
+    refit_pts = pts_rect[:: max(1, stride // 4)]  # refit on up to 4× the RANSAC points
+    inl = np.abs(refit_pts @ abcd[:3] + abcd[3]) < distance_threshold_m
     for _ in range(5):  # least-squares refits until the inlier set is stable
         if inl.sum() < 3:
             break
-        q = pts_rect[inl]
+        q = refit_pts[inl]
         centre = q.mean(axis=0)
         d = q - centre
         normal = np.linalg.eigh(d.T @ d)[1][:, 0]  # smallest principal axis
         abcd = np.append(normal, -normal @ centre)
-        new_inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
+        new_inl = np.abs(refit_pts @ abcd[:3] + abcd[3]) < distance_threshold_m
         if np.array_equal(new_inl, inl):
             break
         inl = new_inl
+    inl = np.abs(pts_rect @ abcd[:3] + abcd[3]) < distance_threshold_m
     if abcd[1] > 0:
         abcd = -abcd
     return abcd, int(inl.sum())
