@@ -5,8 +5,7 @@ Per ``sbin``×``sbin`` pixel cell (image pixels at the level's scale):
 * gradients with the centred ``[-1, 0, 1]`` filter (OpenCV ``Sobel`` with ``ksize=1``) on each
   RGB channel; per pixel the channel with the largest magnitude wins;
 * the orientation is snapped to the nearest of 18 contrast-sensitive bins (20° each);
-* votes go to the four nearest cells with bilinear weights in space (computed exactly by
-  summing into half-cells and filtering the half-cell grid with ``[1, 3, 3, 1] / 4``);
+* votes go to the four nearest cell centres with bilinear weights in space;
 * each cell is normalised by the energy of the four 2×2 cell blocks that contain it, clipped at
   0.2, and reduced to 18 sensitive + 9 insensitive orientation features (summed over the four
   normalisations, × 0.5) + 4 texture features (the sum over the 18 sensitive bins of each
@@ -33,24 +32,23 @@ _EPS = 1e-4
 
 
 @functools.lru_cache(maxsize=64)
-def _half_cell_index(h: int, w: int, half: int) -> np.ndarray:
-    """Per pixel, ``half_cell_id * 18`` for an ``h``×``w`` image with ``half``-pixel half-cells."""
-    hy = np.arange(h) // half
-    hx = np.arange(w) // half
-    w2 = w // half
-    idx = (hy[:, None] * w2 + hx[None, :]) * _N_ORIENT
-    idx.setflags(write=False)
-    return idx.astype(np.int64)
+def _bilinear_votes(n: int, sbin: int) -> tuple[np.ndarray, np.ndarray]:
+    """Along one axis of ``n`` pixels: the lower of the two nearest cells (padded index, cell
+    ``c`` → ``c + 1``) and the weight of the upper one, for cells centred at ``(c + 0.5)·sbin``."""
+    pos = (np.arange(n) + 0.5) / sbin - 0.5
+    lo = np.floor(pos)
+    frac = (pos - lo).astype(np.float32)
+    lo = (lo + 1).astype(np.int64)
+    lo.setflags(write=False)
+    frac.setflags(write=False)
+    return lo, frac
 
 
 def orientation_histograms(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
     """Bilinearly interpolated 18-bin gradient histograms per cell → ``Hc×Wc×18`` float32.
 
     ``Hc = H // sbin``, ``Wc = W // sbin``; pixels beyond the last whole cell are dropped.
-    ``sbin`` must be even (half-cells of ``sbin/2`` pixels).
     """
-    if sbin % 2:
-        raise ValueError(f"sbin must be even, got {sbin}")
     hc, wc = rgb.shape[0] // sbin, rgb.shape[1] // sbin
     if hc < 1 or wc < 1:
         return np.zeros((max(hc, 0), max(wc, 0), _N_ORIENT), np.float32)
@@ -71,16 +69,20 @@ def orientation_histograms(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
     ang = cv2.phase(gx, gy)  # [0, 2π), image axes (v down)
     obin = (ang * np.float32(_N_ORIENT / (2 * np.pi)) + np.float32(0.5)).astype(np.int64)
     obin[obin >= _N_ORIENT] = 0
-    half = sbin // 2
-    h2, w2 = 2 * hc, 2 * wc
-    idx = _half_cell_index(hc * sbin, wc * sbin, half) + obin
-    hist = np.bincount(idx.ravel(), weights=mag.ravel(), minlength=h2 * w2 * _N_ORIENT)
-    hist = hist.reshape(h2, w2, _N_ORIENT).astype(np.float32)
-    # bilinear voting: cell i gets half-cells 2i-1, 2i, 2i+1, 2i+2 with weights 1/4, 3/4, 3/4, 1/4
-    hp = np.pad(hist, ((1, 1), (1, 1), (0, 0)))
-    wts = (0.25, 0.75, 0.75, 0.25)
-    rows = sum(wt * hp[k: k + h2: 2] for k, wt in enumerate(wts))
-    return sum(wt * rows[:, k: k + w2: 2] for k, wt in enumerate(wts)).astype(np.float32)
+    # bilinear voting in space: each pixel votes to its four nearest cell centres
+    ly, fy = _bilinear_votes(hc * sbin, sbin)
+    lx, fx = _bilinear_votes(wc * sbin, sbin)
+    wp = wc + 2  # padded grid: cells -1 .. wc
+    base = (ly[:, None] * wp + lx[None, :]) * _N_ORIENT + obin
+    my = mag * (1.0 - fy)[:, None]
+    py = mag * fy[:, None]
+    size = (hc + 2) * wp * _N_ORIENT
+    hist = np.zeros(size)
+    for idx, wt in ((base, my * (1.0 - fx)[None, :]), (base + _N_ORIENT, my * fx[None, :]),
+                    (base + wp * _N_ORIENT, py * (1.0 - fx)[None, :]),
+                    (base + (wp + 1) * _N_ORIENT, py * fx[None, :])):
+        hist += np.bincount(idx.ravel(), weights=wt.ravel(), minlength=size)
+    return hist.reshape(hc + 2, wp, _N_ORIENT)[1:-1, 1:-1].astype(np.float32)
 
 
 def hog31(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:

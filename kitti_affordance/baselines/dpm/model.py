@@ -210,26 +210,22 @@ class LevelScores:
     part_dx: np.ndarray
 
 
-def _part_maps(model: DPMModel, comp: Component, resp: list[np.ndarray], hs: int, ws: int
+def _part_maps(model: DPMModel, comp: Component, resp: list[np.ndarray], pad: int, hs: int, ws: int
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Part contributions, summed, and chosen displacements at every root placement (Hs×Ws)."""
-    r = model.deform_radius
+    """Part contributions, summed, and chosen displacements at every root placement (Hs×Ws).
+
+    ``resp[p]`` are part responses on the part level zero-padded by ``pad`` cells: index
+    ``Y + pad`` holds the part's top-left at part-level cell ``Y`` (which may be negative).
+    """
     P = comp.n_parts
     total = np.zeros((hs, ws), np.float32)
     dys = np.zeros((P, hs, ws), np.int16)
     dxs = np.zeros((P, hs, ws), np.int16)
     if P == 0:
         return total, dys, dxs
-    need_h = 2 * (hs - 1) + int(comp.anchors[:, 0].max()) + 1
-    need_w = 2 * (ws - 1) + int(comp.anchors[:, 1].max()) + 1
-    h = max(need_h, max(x.shape[0] for x in resp)) + 2 * r
-    w = max(need_w, max(x.shape[1] for x in resp)) + 2 * r
-    stack = np.zeros((P, h, w), np.float32)  # zero response beyond the map = zero features there
-    for p, m in enumerate(resp):
-        stack[p, r: r + m.shape[0], r: r + m.shape[1]] = m
-    D, DY, DX = distance_transform(stack, comp.deform, r)
+    D, DY, DX = distance_transform(np.stack(resp), comp.deform, model.deform_radius)
     for p in range(P):
-        ay, ax = (int(v) + r for v in comp.anchors[p])
+        ay, ax = (int(v) + pad for v in comp.anchors[p])
         sl = (slice(ay, ay + 2 * hs - 1, 2), slice(ax, ax + 2 * ws - 1, 2))
         total += D[p][sl]
         dys[p] = DY[p][sl]
@@ -249,8 +245,10 @@ def score_pyramid(model: DPMModel, pyr: Pyramid, components: list[int] | None = 
             for p in range(model.components[ci].n_parts):
                 by_shape.setdefault(model.components[ci].parts[p].shape, []).append((ci, p))
         part_resp: dict[tuple[int, int], np.ndarray] = {}
+        pad = model.deform_radius + max((max(sh[:2]) for sh in by_shape), default=0)
+        padded = np.pad(pfeat, ((pad, pad), (pad, pad), (0, 0))) if by_shape else pfeat
         for shape, keys in by_shape.items():
-            maps = filter_responses(pfeat, [model.components[ci].parts[p] for ci, p in keys])
+            maps = filter_responses(padded, [model.components[ci].parts[p] for ci, p in keys])
             part_resp.update(zip(keys, maps))
         for ci in comps:
             comp = model.components[ci]
@@ -259,8 +257,7 @@ def score_pyramid(model: DPMModel, pyr: Pyramid, components: list[int] | None = 
                 continue
             hs, ws = root_map.shape
             resp = [part_resp[(ci, p)] for p in range(comp.n_parts)]
-            resp = [m if m.size else np.zeros((1, 1), np.float32) for m in resp]
-            parts, dys, dxs = _part_maps(model, comp, resp, hs, ws)
+            parts, dys, dxs = _part_maps(model, comp, resp, pad, hs, ws)
             out.append(LevelScores(ci, li, scale, root_map + parts + comp.bias, dys, dxs))
     return out
 
