@@ -158,7 +158,7 @@ class DrivingSamples(Dataset):
         return len(self.rows)
 
     def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
-        img = np.ascontiguousarray(self.images[self.rows[i]])
+        img = np.array(self.images[self.rows[i]])  # a writable copy of the memmap row
         return torch.from_numpy(img).permute(2, 0, 1), torch.from_numpy(self.targets[i])
 
 

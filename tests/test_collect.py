@@ -1,0 +1,63 @@
+"""collect_driving output, its held-out test roads, and the affordance net trained and driven on it."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from kitti_affordance.collect import CollectConfig, collect_driving
+from kitti_affordance.indicators import active_mask, NAMES
+from kitti_affordance.models.affordance import DrivingSamples, read_driving_set
+
+
+@pytest.fixture(scope="module")
+def collected(tmp_path_factory):
+    out = tmp_path_factory.mktemp("drv")
+    cfg = CollectConfig(episode_steps=40, record_every=4, test_every=2, drift_prob=0.2)
+    collect_driving(out, 24, seed=3, config=cfg, progress=False)
+    return out
+
+
+def test_layout_and_labels(collected):
+    images, labels = read_driving_set(collected)
+    assert images.shape == (24, 210, 280, 3) and images.dtype == np.uint8
+    assert set(labels["split"]) == {"train", "test"}
+    assert set(labels["n_lanes"]) == {1, 2, 3}
+    assert images.reshape(24, -1).std(axis=1).min() > 5  # real pictures, not blank
+    ind = labels[list(NAMES)].to_numpy()
+    act = active_mask(ind)
+    both = act[:, 2] & act[:, 3]  # in-lane: MR − ML is the lane width (3.3–4.0 m)
+    width = ind[both, 3] - ind[both, 2]
+    assert np.all((width > 3.29) & (width < 4.01))
+    # held out: test roads use texture ids ≡ 7 (mod 8), train roads never do
+    tex = labels.groupby("split")["texture_id"].apply(lambda s: set(s % 8))
+    assert tex["test"] == {7} and 7 not in tex["train"]
+    assert not set(labels[labels.split == "test"].episode) & set(labels[labels.split == "train"].episode)
+    report = json.loads((collected / "report.json").read_text())
+    assert report["did"]["frames"] == 24
+
+
+def test_train_affordance_then_drive_convnet(collected, tmp_path):
+    from kitti_affordance.cli.drive import main as drive_main
+    from kitti_affordance.cli.train import main as train_main
+
+    ds = DrivingSamples(collected, "affordance", "train")
+    x, y = ds[0]
+    assert tuple(x.shape) == (3, 210, 280) and tuple(y.shape) == (13,)
+    assert float(y.min()) >= 0.1 and float(y.max()) <= 0.9
+    cfg = tmp_path / "aff.yaml"
+    cfg.write_text(yaml.safe_dump({"kind": "affordance", "model": "small", "width": 0.25, "iterations": 3,
+                                   "batch_size": 4, "val_every": 3, "log_every": 1, "device": "cpu"}))
+    work = tmp_path / "work"
+    assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(work)]) == 0
+    assert (work / "best.pt").exists() and (work / "last.pt").exists()
+    out = tmp_path / "d" / "drive.json"
+    assert drive_main(["--perception", "convnet", "--checkpoint", str(work / "best.pt"), "--km", "0.03",
+                       "--seed", "1", "--out", str(out), "--no-progress"]) == 0
+    res = json.loads(out.read_text())
+    assert res["perception"] == "convnet" and res["steps"] > 0
+    # a reflex drive refuses an affordance checkpoint with one line, exit 2
+    assert drive_main(["--perception", "reflex", "--checkpoint", str(work / "best.pt"), "--km", "0.03",
+                       "--out", str(out), "--no-progress"]) == 2

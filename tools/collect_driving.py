@@ -1,0 +1,3 @@
+from kitti_affordance.cli.collect_driving import main
+
+raise SystemExit(main())
