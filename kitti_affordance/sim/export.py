@@ -34,7 +34,8 @@ from kitti_affordance.sim.camera import (KITTI_CAM0_FORWARD, KITTI_CAM0_HEIGHT, 
 from kitti_affordance.sim.lidar import Lidar, LidarSpec
 from kitti_affordance.sim.render import Jitter, Renderer
 from kitti_affordance.sim.road import Road
-from kitti_affordance.sim.scene import PALETTE, SHAPES, SHAPE_CLASS, Scene, draw_vehicle_attributes, vehicles_from_frenet
+from kitti_affordance.sim.scene import (PALETTE, SHAPE_CLASS, SHAPES, Scene, Vehicles, draw_vehicle_attributes,
+                                        vehicles_from_frenet)
 
 log = logging.getLogger(__name__)
 SPLITS = ("train", "val", "test")
@@ -157,6 +158,25 @@ class FrameMaker:
         self.cam3 = Renderer(preset("kitti", 3))
         self.lidar = Lidar(LidarSpec(azimuth_step_deg=cfg.azimuth_step_deg, height=KITTI_LIDAR_HEIGHT))
 
+    def snap(self, scene: Scene) -> Scene:
+        """The scene with each vehicle's size, position and heading rounded to what a label line
+        holds (0.01 m, 0.01 rad in the rectified frame), so the labels are exact for the images."""
+        veh = scene.vehicles
+        if not len(veh):
+            return scene
+        hx, hy, hyaw = scene.host_pose
+        ch, sh = np.cos(hyaw), np.sin(hyaw)
+        dx, dy = veh.xy[:, 0] - hx, veh.xy[:, 1] - hy
+        host = np.column_stack([sh * dx - ch * dy, ch * dx + sh * dy, np.zeros(len(veh))])
+        loc = np.round(self.calib.host_to_rect(host), 2)
+        host = self.calib.rect_to_host(loc)
+        ry = np.round(_wrap(-(veh.yaw - hyaw) - np.pi / 2), 2)
+        psi = -ry - np.pi / 2
+        fwd, left = host[:, 1], -host[:, 0]
+        xy = np.column_stack([hx + ch * fwd - sh * left, hy + sh * fwd + ch * left])
+        snapped = Vehicles(xy, psi + hyaw, np.round(veh.lwh, 2), veh.shape, veh.colour)
+        return Scene(scene.road, snapped, scene.host_pose, scene.host_s)
+
     def labels(self, scene: Scene) -> tuple[list[Object3D], list[int | None]]:
         """KITTI labels of the scene (image_2) and, per vehicle, its label index (None: unlabelled)."""
         cfg, calib, cam = self.cfg, self.calib, self.cam2
@@ -193,9 +213,18 @@ class FrameMaker:
             area = max((full[2] - full[0]) * (full[3] - full[1]), 1e-9)
             trunc = float(np.clip(1.0 - inter / area, 0.0, 1.0)) if front.all() else 1.0
             vis_v, vis_u = np.nonzero(ids == k + 1)
-            bbox = (float(vis_u.min()), float(vis_v.min()), float(vis_u.max()), float(vis_v.max()))
-            alone = int(cam.render_box_alone(scene, k).sum())
+            raster = np.array([vis_u.min(), vis_v.min(), vis_u.max(), vis_v.max()], float)
+            alone_mask = cam.render_box_alone(scene, k)
+            alone = int(alone_mask.sum())
             vis = counts[k + 1] / max(alone, 1)
+            # sides of the visible box that nothing hides take the exact projected extent
+            # (clipped to the image); the others keep the rasterised visible extent
+            a_v, a_u = np.nonzero(alone_mask)
+            if len(a_u) and front.all():
+                whole = np.array([a_u.min(), a_v.min(), a_u.max(), a_v.max()], float)
+                exact = np.clip(np.array(full), [0, 0, 0, 0], [w_img - 1, h_img - 1, w_img - 1, h_img - 1])
+                raster = np.where(raster == whole, exact, raster)
+            bbox = tuple(float(b) for b in raster)
             depth_k = float(loc[k][2])
             if (depth_k > cfg.dontcare_max_depth or bbox[3] - bbox[1] < cfg.dontcare_min_height_px
                     or vis < cfg.min_visible_fraction):
@@ -218,6 +247,7 @@ class FrameMaker:
         cfg = self.cfg
         fid = f"{frame:06d}"
         scene, info = draw_scene(cfg, seed, frame)
+        scene = self.snap(scene)
         rng = np.random.default_rng([seed, 2, frame])
         jitter = Jitter.draw(rng, cfg.jitter) if cfg.jitter > 0 else None
         img2 = self.cam2.render(scene, jitter, rng)
