@@ -154,7 +154,7 @@ def _gist_chunk(images: np.ndarray, p: GistParams) -> np.ndarray:
 
 
 def gist(images_rgb: np.ndarray, params: GistParams | None = None, half: bool = False,
-         batch: int = 256, progress: bool = False) -> np.ndarray:
+         batch: int = 64, progress: bool = False) -> np.ndarray:
     """GIST descriptors of N images (N×H×W×3 uint8 RGB, or N×H×W grey): N×F float32.
 
     ``F = n_scales · n_orientations · grid²`` (512 by default), or half of that with ``half``
