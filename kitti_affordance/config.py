@@ -28,6 +28,8 @@ def read_yaml_mapping(path: str | Path) -> dict[str, Any]:
         raise BadInput(path, "config file not found") from None
     except IsADirectoryError:
         raise BadInput(path, "expected a YAML file, found a folder") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read config file ({err.strerror})") from None
     except UnicodeDecodeError:
         raise BadInput(path, "not UTF-8 text") from None
     try:
@@ -36,6 +38,8 @@ def read_yaml_mapping(path: str | Path) -> dict[str, Any]:
         line = getattr(getattr(err, "problem_mark", None), "line", None)
         raise BadInput(path, f"not valid YAML ({getattr(err, 'problem', err)})",
                        None if line is None else line + 1) from None
+    except RecursionError:  # "[[[[…" thousands deep
+        raise BadInput(path, "not valid YAML (nested too deeply)") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -80,7 +84,7 @@ def _coerce(path: Path, key: str, value: Any, hint: Any) -> Any:
         raise BadInput(path, f"key {key!r}: expected an integer, got {value!r}")
     if hint is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            fv = float(value)
+            fv = float(value) if not isinstance(value, int) or abs(value) < 2**1023 else float("inf")
             if fv != fv or fv in (float("inf"), float("-inf")):
                 raise BadInput(path, f"key {key!r}: expected a finite number, got {value!r}")
             return fv

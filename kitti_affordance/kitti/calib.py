@@ -125,6 +125,8 @@ class Calibration:
             raise BadInput(path, "calibration file not found") from None
         except IsADirectoryError:
             raise BadInput(path, "expected a calibration file, found a folder") from None
+        except OSError as err:  # a path under a file, no permission, I/O error
+            raise BadInput(path, f"cannot read calibration file ({err.strerror})") from None
         try:
             text = raw.decode("ascii")
         except UnicodeDecodeError:

@@ -20,6 +20,8 @@ def read_image(path: str | Path) -> np.ndarray:
         raise BadInput(path, "image file not found") from None
     except IsADirectoryError:
         raise BadInput(path, "expected an image file, found a folder") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read image file ({err.strerror})") from None
     bgr = cv2.imdecode(raw, cv2.IMREAD_COLOR) if raw.size else None
     if bgr is None:
         raise BadInput(path, "cannot decode image (corrupt or not an image)")

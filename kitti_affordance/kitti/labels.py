@@ -137,6 +137,8 @@ def read_labels(path: str | Path, results: bool | None = None) -> list[Object3D]
         raise BadInput(path, "label file not found") from None
     except IsADirectoryError:
         raise BadInput(path, "expected a label file, found a folder") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read label file ({err.strerror})") from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

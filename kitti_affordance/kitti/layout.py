@@ -52,6 +52,8 @@ def read_split_file(path: str | Path) -> list[str]:
         raise BadInput(path, "split file not found") from None
     except (IsADirectoryError, UnicodeDecodeError):
         raise BadInput(path, "expected a text file of frame ids") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read split file ({err.strerror})") from None
     ids = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         tok = line.strip()

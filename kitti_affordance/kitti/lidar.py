@@ -30,6 +30,8 @@ def read_velodyne(path: str | Path) -> np.ndarray:
         raise BadInput(path, "velodyne file not found") from None
     except IsADirectoryError:
         raise BadInput(path, "expected a .bin file, found a folder") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read velodyne file ({err.strerror})") from None
     if len(raw) % 16:
         raise BadInput(path, f"size {len(raw)} bytes is not a multiple of 16 (truncated scan?)")
     pts = np.frombuffer(raw, dtype=_POINT).reshape(-1, 4)

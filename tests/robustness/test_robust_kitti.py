@@ -265,3 +265,15 @@ def test_resolve_split_dir_refuses_bad_layouts(hostile_dir):
     (root / "training" / "label_2").mkdir()
     assert resolve_split_dir(root) == root / "training"
     assert resolve_split_dir(root / "training") == root / "training"
+
+
+@pytest.mark.parametrize("read", [read_labels, read_results, Calibration.from_file, read_velodyne,
+                                  read_image, read_split_file],
+                         ids=["labels", "results", "calib", "velodyne", "image", "split"])
+def test_missing_folder_and_path_under_a_file_are_bad_input(hostile_dir, read):
+    a_file = _write(hostile_dir, "plain file ü", b"x")
+    for path, problem in [(hostile_dir / "missing ü.txt", "not found"), (hostile_dir, "folder"),
+                          (a_file / "000000.txt", "cannot read")]:
+        with pytest.raises(BadInput, match=problem) as ei:
+            read(path)
+        assert str(ei.value).startswith(str(path))

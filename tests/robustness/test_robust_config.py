@@ -1,0 +1,172 @@
+"""Hostile YAML configs: any dataclass read by ``load_config`` parses to the hinted types or is
+BadInput naming the file; every bundled config survives damage the same way."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import math
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import yaml
+from hypothesis import given
+from hypothesis import strategies as st
+
+from hostile import FUZZ, SUITE, check_outcome, hostile_text
+from kitti_affordance.config import load_config
+from kitti_affordance.errors import BadInput
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+
+
+@dataclass(frozen=True)
+class Knobs:
+    """A config of every field type the project's configs use."""
+
+    name: str = "run"
+    count: int = 3
+    rate: float = 0.5
+    enabled: bool = True
+    size: tuple[int, int] = (497, 150)
+    classes: tuple[str, ...] = ("Car", "Van")
+    ranges: list[float] = dataclasses.field(default_factory=lambda: [2.0, 25.0])
+    limit: float | None = None
+    tag: int | str = 0
+
+    def __post_init__(self) -> None:
+        if self.count < 0:
+            raise ValueError(f"count must be ≥ 0, got {self.count}")
+
+
+def _hint_ok(value, hint) -> bool:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, __import__("types").UnionType):
+        return any(_hint_ok(value, a) for a in args)
+    if hint is type(None):
+        return value is None
+    if origin is tuple:
+        if not isinstance(value, tuple):
+            return False
+        if args and args[-1] is Ellipsis:
+            return all(_hint_ok(v, args[0]) for v in value)
+        return len(value) == len(args) and all(_hint_ok(v, a) for v, a in zip(value, args))
+    if origin is list:
+        return isinstance(value, list) and all(_hint_ok(v, args[0]) for v in value)
+    if hint is float:
+        return isinstance(value, float) and math.isfinite(value)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if hint in (bool, str):
+        return type(value) is hint
+    return True
+
+
+def _assert_typed(cfg) -> None:
+    hints = typing.get_type_hints(type(cfg))
+    for f in dataclasses.fields(cfg):
+        assert _hint_ok(getattr(cfg, f.name), hints[f.name]), (f.name, getattr(cfg, f.name))
+
+
+_scalars = (st.none() | st.booleans() | st.integers(-10**400, 10**400) | st.integers(-5, 5)
+            | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=10)
+            | st.dates() | st.binary(max_size=6))
+_values = st.recursive(_scalars, lambda inner: st.lists(inner, max_size=3)
+                       | st.dictionaries(st.text(max_size=4), inner, max_size=2), max_leaves=6)
+_keys = st.sampled_from([f.name for f in dataclasses.fields(Knobs)]) | st.text(max_size=8)
+
+
+@pytest.fixture(scope="module")
+def hostile_dir(tmp_path_factory) -> Path:
+    d = tmp_path_factory.mktemp("robust") / "configs ü 東"
+    d.mkdir()
+    return d
+
+
+def _knobs_property(hostile_dir: Path, data: st.DataObject) -> None:
+    mapping = data.draw(st.dictionaries(_keys, _values, max_size=6))
+    text = yaml.safe_dump(mapping, allow_unicode=True, sort_keys=False)
+    raw = data.draw(st.just(text.encode()) | hostile_text(text, sep=": "))
+    path = hostile_dir / "knobs ü.yaml"
+    path.write_bytes(raw)
+    cfg, _ = check_outcome(lambda p: load_config(p, Knobs), path, raw)
+    if cfg is not None:
+        _assert_typed(cfg)
+        assert cfg.count >= 0
+
+
+test_any_dataclass_hostile = SUITE(given(data=st.data())(_knobs_property))
+test_any_dataclass_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_knobs_property)))
+
+
+def test_worked_config_examples(hostile_dir):
+    path = hostile_dir / "worked ü.yaml"
+    path.write_text("count: 7\r\nrate: 2\r\nsize: [640, 480]\r\nlimit: null\r\ntag: abc\r\n")
+    cfg = load_config(path, Knobs)
+    assert (cfg.count, cfg.rate, cfg.size, cfg.limit, cfg.tag) == (7, 2.0, (640, 480), None, "abc")
+    assert isinstance(cfg.rate, float)
+    for text, problem in [("rate: .inf\n", "finite"), ("count: -1\n", "count must be"),
+                          ("rate: 1.0e+999999\n", "finite"), (f"rate: {10**400}\n", "rate"),
+                          ("bogus: 1\n", "unknown key"), ("- 1\n- 2\n", "mapping"),
+                          ("count: [1\n", "YAML"), ("enabled: yes please\n", "true/false"), ("enabled: 1\n", "true/false"),
+                          ("size: [1, 2, 3]\n", "expected 2 values")]:
+        path.write_text(text)
+        with pytest.raises(BadInput, match=problem) as ei:
+            load_config(path, Knobs)
+        assert str(ei.value).startswith(str(path))
+    path.write_bytes("count: 1\n".encode("utf-16"))
+    with pytest.raises(BadInput, match="UTF-8"):
+        load_config(path, Knobs)
+    with pytest.raises(BadInput, match="not found"):
+        load_config(hostile_dir / "missing ü.yaml", Knobs)
+    with pytest.raises(BadInput, match="folder"):
+        load_config(hostile_dir, Knobs)
+    with pytest.raises(BadInput) as ei:
+        load_config(path / "under a file.yaml", Knobs)
+    assert str(path) in str(ei.value)
+    path.write_text("[" * 5000)  # deep nesting: YAML must not blow the stack
+    with pytest.raises(BadInput):
+        load_config(path, Knobs)
+
+
+# The bundled configs and the dataclass each is read into (modules that exist only).
+BUNDLED = [("prepare.yaml", "kitti_affordance.prepare", "PrepareConfig"),
+           ("drive.yaml", "kitti_affordance.drive", "DriveConfig"),
+           ("fusion.yaml", "kitti_affordance.fusion", "FusionConfig"),
+           ("synthetic.yaml", "kitti_affordance.sim.export", "SyntheticConfig"),
+           ("baseline.yaml", "kitti_affordance.baselines.evaluate", "BaselineConfig"),
+           ("dpm_car.yaml", "kitti_affordance.baselines.dpm.train", "DPMTrainConfig"),
+           ("near.yaml", "kitti_affordance.train", "TrainConfig"),
+           ("far_small.yaml", "kitti_affordance.train", "TrainConfig"),
+           ("collect_driving.yaml", "kitti_affordance.collect", "CollectConfig"),
+           ("affordance.yaml", "kitti_affordance.train_affordance", "AffordanceTrainConfig")]
+
+
+def _bundled(name: str, module: str, cls_name: str):
+    if not (CONFIGS / name).is_file():
+        pytest.skip(f"configs/{name} not there yet")
+    try:
+        return getattr(importlib.import_module(module), cls_name)
+    except (ImportError, AttributeError):
+        pytest.skip(f"{module}.{cls_name} not there yet")
+
+
+@pytest.mark.parametrize("name, module, cls_name", BUNDLED, ids=[b[0] for b in BUNDLED])
+def test_bundled_config_parses_and_survives_damage(hostile_dir, name, module, cls_name):
+    cls = _bundled(name, module, cls_name)
+    text = (CONFIGS / name).read_text(encoding="utf-8")
+    cfg = load_config(CONFIGS / name, cls)
+    _assert_typed(cfg)
+    path = hostile_dir / f"damaged {name}"
+
+    @SUITE.__class__(parent=SUITE, max_examples=40)
+    @given(raw=hostile_text(text, sep=": "))
+    def damaged(raw: bytes) -> None:
+        path.write_bytes(raw)
+        got, _ = check_outcome(lambda p: load_config(p, cls), path, raw)
+        if got is not None:
+            _assert_typed(got)
+
+    damaged()
