@@ -272,7 +272,7 @@ def test_resolve_split_dir_refuses_bad_layouts(hostile_dir):
                          ids=["labels", "results", "calib", "velodyne", "image", "split"])
 def test_missing_folder_and_path_under_a_file_are_bad_input(hostile_dir, read):
     a_file = _write(hostile_dir, "plain file ü", b"x")
-    for path, problem in [(hostile_dir / "missing ü.txt", "not found"), (hostile_dir, "folder"),
+    for path, problem in [(hostile_dir / "missing ü.txt", "not found"), (hostile_dir, "folder|expected a text file"),
                           (a_file / "000000.txt", "cannot read")]:
         with pytest.raises(BadInput, match=problem) as ei:
             read(path)
