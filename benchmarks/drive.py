@@ -1,0 +1,55 @@
+"""Closed-loop steps/s (run by hand): gt (no rendering), and render + affordance ConvNet
+inference (small and paper nets, untrained weights: the speed does not depend on them) on CPU.
+
+    .venv/bin/python benchmarks/drive.py [--steps 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import torch
+
+from kitti_affordance.control import Controller
+from kitti_affordance.models.affordance import AffordancePredictor, AffordanceSpec, build_affordance_net
+from kitti_affordance.sim.camera import preset
+from kitti_affordance.sim.render import Renderer
+from kitti_affordance.sim.traffic import TrafficParams
+from kitti_affordance.sim.world import World
+
+
+def run(steps: int, predictor: AffordancePredictor | None) -> float:
+    rng = np.random.default_rng(0)
+    world = World.random(rng, n_lanes=3, length=steps * 3.0 + 500, traffic=TrafficParams())
+    ctrl = Controller()
+    renderer = Renderer(preset("torcs")) if predictor is not None else None
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        if predictor is None:
+            ind = world.indicators()
+        else:
+            ind = predictor.predict(renderer.render(world.scene())[None])[0]
+        cmd = ctrl.step(ind, world.host.state.v)
+        world.step(cmd.steer, cmd.throttle, cmd.brake)
+    return steps / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=300)
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    print(f"torch threads: {torch.get_num_threads()}")
+    r = run(args.steps, None)
+    print(f"gt (no rendering): {r:.0f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+    for model in ("small", "paper"):
+        spec = AffordanceSpec(task="affordance", model=model)
+        pred = AffordancePredictor(build_affordance_net(spec), spec)
+        r = run(max(50, args.steps // 3), pred)
+        print(f"render + {model} net: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+
+
+if __name__ == "__main__":
+    main()
