@@ -64,8 +64,9 @@ def detect(model: DPMModel, rgb: np.ndarray, threshold: float | None = None, nms
 
 
 def to_objects(dets: Detections, cls: str = "Car") -> list[Object3D]:
-    """Detections as KITTI results records (2D only: 3D fields −1 / −1000 as KITTI's 2D results)."""
-    return [Object3D(cls, -1.0, -1, -10.0, tuple(float(v) for v in b), -1.0, -1.0, -1.0,
+    """Detections as KITTI results records, 2D only: dimensions 0, location −1000, angles −10
+    (KITTI's 2D results use −1 dimensions, which this package's label reader rejects)."""
+    return [Object3D(cls, -1.0, -1, -10.0, tuple(float(v) for v in b), 0.0, 0.0, 0.0,
                      -1000.0, -1000.0, -1000.0, -10.0, float(s)) for b, s in zip(dets.boxes, dets.scores)]
 
 
