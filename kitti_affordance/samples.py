@@ -23,11 +23,18 @@ def read_meta(prepared_dir: str | Path) -> dict:
     """``meta.json`` of a prepared set (its presence means ``prepare_kitti`` finished)."""
     path = Path(prepared_dir) / "meta.json"
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        meta = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise BadInput(path, "not a prepared set (no meta.json): run prepare_kitti first") from None
     except (json.JSONDecodeError, UnicodeDecodeError):
         raise BadInput(path, "meta.json is not valid JSON") from None
+    except OSError as err:  # a path under a file, meta.json a folder, no permission
+        raise BadInput(path, f"cannot read meta.json ({err.strerror})") from None
+    splits = meta.get("splits", {}) if isinstance(meta, dict) else None
+    if not isinstance(splits, dict) or not all(isinstance(v, list) for v in splits.values()):
+        raise BadInput(path, "meta.json is not a prepared set's (expected an object whose 'splits' "
+                             "maps split names to lists of frame ids)")
+    return meta
 
 
 class SampleSet:
@@ -42,9 +49,19 @@ class SampleSet:
                 raise BadInput(p, f"missing: no {range_name} samples for split {split!r} (run prepare_kitti)")
         try:
             self.array = np.load(self.npy_path, mmap_mode="r")
-            index = pd.read_parquet(self.index_path)
         except (ValueError, OSError) as err:
             raise BadInput(self.npy_path, f"cannot read samples ({err})") from None
+        if self.array.dtype != np.uint8 or self.array.ndim != 4 or self.array.shape[3] != 3:
+            raise BadInput(self.npy_path, f"expected N×H×W×3 uint8 images, found {self.array.dtype} "
+                                          f"of shape {self.array.shape}")
+        try:
+            index = pd.read_parquet(self.index_path)
+        except (ValueError, OSError) as err:
+            raise BadInput(self.index_path, f"cannot read sample index ({err})") from None
+        missing = [c for c in ("row", "frame_id", "camera", "mirror", *TARGET_COLUMNS, *PRESENT_COLUMNS)
+                   if c not in index.columns]
+        if missing:
+            raise BadInput(self.index_path, f"sample index lacks column(s) {', '.join(missing)}")
         if unaugmented:
             index = index[(index.camera == 2) & (index.mirror == 0)].reset_index(drop=True)
         self.index = index
@@ -54,7 +71,7 @@ class SampleSet:
         self._mirror = index["mirror"].to_numpy(bool)
         self._targets = index[list(TARGET_COLUMNS)].to_numpy(np.float32)
         self._present = index[list(PRESENT_COLUMNS)].to_numpy(np.uint8)
-        if len(self._rows) and self._rows.max() >= len(self.array):
+        if len(self._rows) and (self._rows.max() >= len(self.array) or self._rows.min() < 0):
             raise BadInput(self.index_path, "index refers to rows beyond the image array")
 
     def __len__(self) -> int:

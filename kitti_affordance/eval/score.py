@@ -109,17 +109,19 @@ def _check_frame(df: pd.DataFrame, required: tuple[str, ...], path: Path | None,
 def _read_csv(path: Path, what: str) -> pd.DataFrame:
     try:
         df = pd.read_csv(path, dtype={"frame_id": str, "zone": str}, skipinitialspace=True,
-                         keep_default_na=True)
+                         keep_default_na=True, skip_blank_lines=False)
     except FileNotFoundError:
         raise BadInput(path, f"{what} file not found") from None
     except IsADirectoryError:
         raise BadInput(path, f"expected a {what} CSV file, found a folder") from None
+    except OSError as err:  # a path under a file, no permission
+        raise BadInput(path, f"cannot read {what} file ({err.strerror})") from None
     except pd.errors.EmptyDataError:
         raise BadInput(path, f"{what}: empty file (no header)") from None
     except (pd.errors.ParserError, UnicodeDecodeError) as err:
         raise BadInput(path, f"{what}: not a readable CSV ({err})") from None
-    df["_line"] = np.arange(len(df)) + 2
-    return df
+    df["_line"] = np.arange(len(df)) + 2  # blank lines were kept so that this counts them
+    return df[df.drop(columns="_line").notna().any(axis=1)]
 
 
 def read_targets(path: str | Path) -> pd.DataFrame:
