@@ -8,7 +8,8 @@ the camera mounted as :class:`~kitti_affordance.sim.camera.Camera` says):
    :func:`cv2.remap` from the grey image;
 2. filtering: a separable kernel, second derivative of a Gaussian across (σ ≈ half a marking
    width, sign flipped so bright bars on dark asphalt respond positively) × a Gaussian along
-   (``sigma_along`` m), then keep the pixels above the ``quantile`` of the response;
+   (``sigma_along`` m), then keep the pixels above the ``quantile`` of the response (and
+   above ``min_response``, so blank asphalt yields nothing);
 3. candidates: a Hough vote over straight lines ``Y = a + b·X`` (slopes within ±``max_slope``)
    by one weighted 2-D histogram of all kept pixels; peaks at least ``min_separation`` m apart;
 4. fitting: per candidate, RANSAC line on the pixels within ``band`` m of it, then RANSAC
@@ -49,6 +50,7 @@ class LaneDetectorParams:
     marking_width: float = 0.15
     sigma_along: float = 0.6
     quantile: float = 0.975
+    min_response: float = 4.0  # grey levels: the threshold never goes below this
     max_slope: float = 0.25  # |dY/dX| of candidate lines
     n_slopes: int = 21
     min_separation: float = 1.5
@@ -105,8 +107,7 @@ class LaneDetector:
     def ipm(self, image_rgb: np.ndarray) -> np.ndarray:
         """Bird's-eye grey view (rows ``self.xs`` far→near, columns ``self.ys`` left→right), float32."""
         grey = image_rgb.astype(np.float32) @ _GREY if image_rgb.ndim == 3 else image_rgb.astype(np.float32)
-        return cv2.remap(grey, self.map_u, self.map_v, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                         borderValue=0.0)
+        return cv2.remap(grey, self.map_u, self.map_v, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
     def filtered(self, image_rgb: np.ndarray) -> np.ndarray:
         """Marking response on the IPM grid (bright thin bars along X → positive)."""
@@ -115,7 +116,7 @@ class LaneDetector:
     def points(self, image_rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(X, Y, weight) of the IPM pixels kept by the threshold (host-local, m)."""
         r = self.filtered(image_rgb)
-        thr = max(float(np.quantile(r, self.params.quantile)), 1e-6)
+        thr = max(float(np.quantile(r, self.params.quantile)), self.params.min_response)
         iy, ix = np.nonzero(r > thr)
         return self.xs[iy], self.ys[ix], r[iy, ix].astype(np.float64)
 

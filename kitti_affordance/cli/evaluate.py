@@ -6,6 +6,8 @@ Modes (SPEC §5):
   evaluate --data O --baseline proj [--detections D | --detector hog|oracle]
            [--ground calib|lidar] [--model M] [--sweep-threshold] --out E
   evaluate --compare M1 M2 ... [--out E]                       a table of metrics.json files
+  evaluate --affordance-baseline gist-whole|gist-half|lane --data D [--out E]
+           [--affordance-config Y]                             Table 1 / Table 3 rows
 Each mode prints the Table 4 row(s) on stdout and writes ``report.json`` beside its outputs.
 """
 
@@ -45,6 +47,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--ground", choices=["calib", "lidar"], default="calib", help="ground plane for projection")
     g.add_argument("--model", type=Path, help="detector model file")
     g.add_argument("--sweep-threshold", action="store_true", help="sweep the detector score threshold")
+    g = ap.add_argument_group("affordance baselines on a collect_driving set (paper Tables 1 and 3)")
+    g.add_argument("--affordance-baseline", choices=["gist-whole", "gist-half", "lane"],
+                   help="GIST + SVR on --data (a collect_driving folder), or lane detector + SVR on the "
+                        "traffic-free 640x480 lane set in --data (rendered there when absent)")
+    g.add_argument("--affordance-config", type=Path,
+                   help="baseline config YAML (default configs/gist.yaml or configs/lane_baseline.yaml)")
     g = ap.add_argument_group("compare methods")
     g.add_argument("--compare", nargs="+", type=Path, metavar="METRICS", help="metrics.json files or their folders")
     return ap
@@ -60,6 +68,10 @@ def _mode(ap: argparse.ArgumentParser, args: argparse.Namespace) -> str:
         modes.append("baseline")
     if args.compare is not None:
         modes.append("compare")
+    if args.affordance_baseline is not None:
+        modes.append("affordance-baseline")
+        if args.data is None:
+            ap.error("--affordance-baseline needs --data")
     if len(modes) != 1:
         ap.error("choose one mode: --targets/--predictions, --near/--far, --baseline or --compare")
     mode = modes[0]
@@ -119,6 +131,11 @@ def main(argv: list[str] | None = None) -> int:
             if isinstance(result, dict) and "penalized" in result:
                 print(TABLE4_HEADER)
                 print(format_table4_row(result))
+            return 0
+        if mode == "affordance-baseline":
+            from kitti_affordance.affordance_baselines import evaluate_affordance_baseline
+
+            evaluate_affordance_baseline(args.affordance_baseline, args.data, args.out, args.affordance_config)
             return 0
         from kitti_affordance.eval.compare import compare
 
