@@ -39,8 +39,15 @@ def load_range_net(path: str | Path, expect_range: str | None = None) -> tuple[n
     rng = meta.get("range", ckpt.get("kind"))
     if expect_range is not None and rng != expect_range:
         raise BadInput(path, f"is a {rng!r} checkpoint, expected a {expect_range!r} one")
-    model = build_model(ckpt["model_spec"])
-    model.load_state_dict(ckpt["model"])
+    spec = ckpt.get("model_spec")
+    if not isinstance(spec, dict) or "task" in spec:
+        raise BadInput(path, "not a range-net checkpoint (no range model_spec: an affordance/reflex or other net)")
+    try:
+        model = build_model(spec)
+        model.load_state_dict(ckpt["model"])
+    except (TypeError, ValueError, RuntimeError) as err:  # unknown spec keys, shape/key mismatch
+        raise BadInput(path, f"weights do not fit the net its model_spec describes (a different model "
+                             f"or config): {str(err)[:300]}") from None
     meta["range"] = rng
     meta["iteration"] = ckpt.get("iteration")
     return model.eval(), meta

@@ -175,8 +175,10 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
         raise BadInput(path, "checkpoint not found") from None
     except Exception as err:  # noqa: BLE001 - any unreadable file is bad input
         raise BadInput(path, f"not a readable checkpoint ({type(err).__name__}: {err})") from None
-    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT or "model" not in ckpt:
-        raise BadInput(path, "not a kitti_affordance training checkpoint")
+    if not isinstance(ckpt, dict) or "format" not in ckpt or "model" not in ckpt:
+        raise BadInput(path, "not a kitti_affordance training checkpoint (a foreign file or bare state dict)")
+    if ckpt["format"] != CHECKPOINT_FORMAT:
+        raise BadInput(path, f"checkpoint format {ckpt['format']!r}, this version reads format {CHECKPOINT_FORMAT}")
     return ckpt
 
 

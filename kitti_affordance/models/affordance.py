@@ -186,9 +186,13 @@ def load_affordance_checkpoint(path: str | Path, device: str = "cpu") -> tuple[A
     spec_d = ckpt.get("model_spec") or {}
     if spec_d.get("task") not in TASKS:
         raise BadInput(path, "not an affordance or reflex checkpoint")
-    spec = AffordanceSpec(**spec_d)
-    net = build_affordance_net(spec)
-    net.load_state_dict(ckpt["model"])
+    try:
+        spec = AffordanceSpec(**spec_d)
+        net = build_affordance_net(spec)
+        net.load_state_dict(ckpt["model"])
+    except (TypeError, ValueError, RuntimeError) as err:  # unknown spec keys, shape/key mismatch
+        raise BadInput(path, f"weights do not fit the net its model_spec describes (a different model "
+                             f"or config): {str(err)[:300]}") from None
     return AffordancePredictor(net, spec, device), spec.task
 
 
