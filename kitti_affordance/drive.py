@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from kitti_affordance.control import KEEP, Controller, ControllerConfig
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_json, write_report
+from kitti_affordance.fileio import check_output_dir, write_json, write_report
 from kitti_affordance.indicators import IN_LANE_MIN
 from kitti_affordance.sim.road import Road
 from kitti_affordance.sim.traffic import TrafficParams
@@ -106,6 +106,7 @@ def drive(perception: str, checkpoint: Path | None, km: float, seed: int, out: P
     if not km > 0:
         raise BadInput(None, f"km must be > 0, got {km}")
     out = Path(out)
+    check_output_dir(out.parent)  # fail now, not after the drive
     rng = np.random.default_rng(seed)
     road = Road.random(rng, n_lanes=cfg.n_lanes, length=km * 1000.0 + 1000.0)
     traffic = TrafficParams(density=cfg.traffic_density,

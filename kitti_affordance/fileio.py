@@ -40,6 +40,23 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
             tmp_path.unlink()
 
 
+def check_output_dir(folder: str | Path) -> None:
+    """Raise :class:`BadInput` unless ``folder`` is, or can be made, a writable folder.
+
+    Commands call it before long work so that an unwritable output fails at once, creating nothing.
+    """
+    from kitti_affordance.errors import BadInput
+
+    folder = Path(folder)
+    probe = folder
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise BadInput(probe, f"is a file, so the output folder {folder} cannot be made")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise BadInput(probe, "folder is not writable")
+
+
 def write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_path(path) as tmp:

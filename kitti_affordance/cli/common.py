@@ -28,8 +28,8 @@ def run_command(name: str, body: Callable[[], int | None]) -> int:
     except BadInput as err:
         print(f"{name}: error: {err}", file=sys.stderr)
         return EXIT_BAD
-    except PermissionError as err:
-        print(f"{name}: error: {err.filename}: permission denied", file=sys.stderr)
+    except OSError as err:  # an output under a file, a read-only folder, a full disk
+        print(f"{name}: error: {err.filename}: {(err.strerror or str(err)).lower()}", file=sys.stderr)
         return EXIT_BAD
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
