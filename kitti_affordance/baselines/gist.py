@@ -85,8 +85,8 @@ def gabor_energy(stack: np.ndarray, params: GistParams) -> np.ndarray:
 
     Computed by demodulation, which is the same filter: correlating with
     ``env(q)·e^{iω·q}`` equals ``e^{−iω·p}·Blur(I·e^{iω·p})`` with ``Blur`` the normalised
-    envelope (:func:`cv2.GaussianBlur`, separable), about 6× faster than two
-    :func:`cv2.filter2D` calls with the 2-D kernels; identical away from the image border.
+    envelope (:func:`cv2.GaussianBlur`, separable) instead of two :func:`cv2.filter2D` calls
+    with the 2-D kernels (benchmarks/affordance_baselines.py); identical away from the border.
     """
     h, w = stack.shape[:2]
     n = stack.size // (h * w)

@@ -17,7 +17,7 @@ the camera mounted as :class:`~kitti_affordance.sim.camera.Camera` says):
    ``band`` of that line; the score is the number of quadratic inliers.
 
 Each RANSAC draws all its minimal samples at once and scores them in one matrix operation
-(scikit-learn's ``RANSACRegressor`` loops over trials in Python, ≈ 50× slower here).
+(scikit-learn's ``RANSACRegressor`` fits and scores its trials one by one in Python).
 
 The "top two" markings that feed the SVR are the nearest detected marking left of the host
 (``Y(0) > 0``) and the nearest right of it (the current lane's boundaries, what Aly's detector
