@@ -1,3 +1,4 @@
 from kitti_affordance.cli.drive import main
 
-raise SystemExit(main())
+if __name__ == "__main__":  # guard: spawned worker processes re-import this file
+    raise SystemExit(main())
