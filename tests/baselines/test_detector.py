@@ -24,6 +24,7 @@ part_size_cells: 3
 min_scale: 0.3
 random_negatives_per_frame: 30
 latent_rounds: 2
+mirror: false
 """
 
 

@@ -4,7 +4,7 @@ A component scores a root placement ``(y, x)`` (top-left cell on a root level of
 as ``root·φ(y, x) + Σ_p max_{dy,dx} [part_p·φ₂(2y + ay_p + dy, 2x + ax_p + dx) − d_p·(dx, dx², dy,
 dy²)] + bias`` where ``φ₂`` are the features at twice the resolution (the part level), ``(ay,
 ax)`` the part's anchor in part-level cells and ``|dx|, |dy| ≤ radius``. Filters are applied as
-convolutions (``torch.nn.functional.conv2d``); the inner maximum is a generalised distance
+convolutions (one BLAS product per map and filter size, then shifted sums); the inner maximum is a generalised distance
 transform, bounded to ``radius`` cells and computed separably (exact for a separable quadratic
 cost) with whole-array shifts.
 """
@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from kitti_affordance.baselines.dpm.features import NUM_FEATURES, Pyramid
 from kitti_affordance.errors import BadInput
@@ -128,41 +127,30 @@ class DPMModel:
 
 
 # --------------------------------------------------------------------- convolution and DT
-def _to_torch(feat: np.ndarray) -> torch.Tensor:
-    return torch.from_numpy(np.ascontiguousarray(feat.transpose(2, 0, 1)))[None]
-
-
 def filter_responses(feat: np.ndarray, filters: list[np.ndarray]) -> list[np.ndarray]:
     """Cross-correlate a ``H×W×31`` map with same-shaped filters (``h×w×31``) → valid maps.
 
     Response ``(y, x)`` is ``Σ filter[i, j, c] · feat[y + i, x + j, c]``; shape
-    ``(H − h + 1)×(W − w + 1)`` (empty when the filter does not fit).
+    ``(H − h + 1)×(W − w + 1)`` (empty when the filter does not fit). Computed as one BLAS
+    product of the map with every filter tap (``HW×31 · 31×(h·w·K)``) followed by ``h·w``
+    shifted sums: the same convolution, far faster on CPU than ``conv2d`` with 31 channels
+    and a handful of outputs.
     """
     if not filters:
         return []
     h, w = filters[0].shape[:2]
-    if feat.shape[0] < h or feat.shape[1] < w:
+    H, W, C = feat.shape
+    if H < h or W < w:
         return [np.zeros((0, 0), np.float32) for _ in filters]
-    weight = torch.from_numpy(np.ascontiguousarray(np.stack(filters).transpose(0, 3, 1, 2)).astype(np.float32))
-    with torch.no_grad():
-        out = torch.nn.functional.conv2d(_to_torch(feat.astype(np.float32, copy=False)), weight)[0]
-    return list(out.numpy())
-
-
-def _shift(arr: np.ndarray, s: int, axis: int, fill: float) -> np.ndarray:
-    """``out[..., i, ...] = arr[..., i + s, ...]`` along ``axis`` (``fill`` beyond the edge)."""
-    out = np.full_like(arr, fill)
-    n = arr.shape[axis]
-    if abs(s) >= n:
-        return out
-    src = [slice(None)] * arr.ndim
-    dst = [slice(None)] * arr.ndim
-    if s >= 0:
-        src[axis], dst[axis] = slice(s, n), slice(0, n - s)
-    else:
-        src[axis], dst[axis] = slice(0, n + s), slice(-s, n)
-    out[tuple(dst)] = arr[tuple(src)]
-    return out
+    k = len(filters)
+    taps = np.stack(filters).astype(np.float32).transpose(3, 1, 2, 0).reshape(C, h * w * k)  # C × (i, j, k)
+    prod = (np.ascontiguousarray(feat, np.float32).reshape(H * W, C) @ taps).reshape(H, W, h, w, k)
+    hs, ws = H - h + 1, W - w + 1
+    out = np.zeros((hs, ws, k), np.float32)
+    for i in range(h):  # over filter taps, never over pixels
+        for j in range(w):
+            out += prod[i: i + hs, j: j + ws, i, j]
+    return [np.ascontiguousarray(out[..., m]) for m in range(k)]
 
 
 def distance_transform(resp: np.ndarray, deform: np.ndarray, radius: int
@@ -174,23 +162,27 @@ def distance_transform(resp: np.ndarray, deform: np.ndarray, radius: int
     maximum and the arg-max displacements (int16), all ``P×H×W``.
     """
     resp = np.asarray(resp, np.float32)
-    P = resp.shape[0]
-    shifts = np.arange(-radius, radius + 1)
+    P, H, W = resp.shape
     d = np.asarray(deform, np.float32).reshape(P, 4)
-    best_x = np.full_like(resp, -np.inf)
-    arg_x = np.zeros(resp.shape, np.int16)
-    for s in shifts:  # along x: over displacements, never over pixels
-        cand = _shift(resp, int(s), 2, -np.inf) - (d[:, 0] * s + d[:, 1] * s * s)[:, None, None]
-        better = cand > best_x
-        best_x = np.where(better, cand, best_x)
-        arg_x[better] = s
-    best = np.full_like(resp, -np.inf)
-    arg_y = np.zeros(resp.shape, np.int16)
-    for s in shifts:
-        cand = _shift(best_x, int(s), 1, -np.inf) - (d[:, 2] * s + d[:, 3] * s * s)[:, None, None]
-        better = cand > best
-        best = np.where(better, cand, best)
-        arg_y[better] = s
+
+    def one_axis(arr: np.ndarray, axis: int, lin: np.ndarray, quad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        pad = [(0, 0)] * 3
+        pad[axis] = (radius, radius)
+        padded = np.pad(arr, pad, constant_values=-np.inf)
+        n = arr.shape[axis]
+        best = np.full_like(arr, -np.inf)
+        arg = np.zeros(arr.shape, np.int16)
+        for s in range(-radius, radius + 1):  # over displacements, never over pixels
+            sl = [slice(None)] * 3
+            sl[axis] = slice(radius + s, radius + s + n)
+            cand = padded[tuple(sl)] - (lin * s + quad * s * s)[:, None, None]
+            better = cand > best
+            np.copyto(best, cand, where=better)
+            np.copyto(arg, np.int16(s), where=better)
+        return best, arg
+
+    best_x, arg_x = one_axis(resp, 2, d[:, 0], d[:, 1])
+    best, arg_y = one_axis(best_x, 1, d[:, 2], d[:, 3])
     # the x displacement belongs to the row that the y step chose
     rows = np.clip(np.arange(resp.shape[1])[None, :, None] + arg_y, 0, resp.shape[1] - 1)
     arg_dx = np.take_along_axis(arg_x, rows.astype(np.int64), axis=1)
