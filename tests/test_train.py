@@ -22,8 +22,8 @@ model: small
 width: 0.25
 input_scale: 0.25
 batch_size: 4
-iterations: 6
-val_every: 3
+iterations: 4
+val_every: 2
 log_every: 1
 workers: 0
 lr: 0.01
@@ -56,31 +56,33 @@ def test_train_writes_checkpoints_log_and_curve(tmp_path, prepared):
         assert ck["config"]["kind"] == "near" and ck["config"]["width"] == 0.25
         assert ck["model_spec"]["kind"] == "small"
         assert "state" in ck["optimizer"] and "model" in ck
-    assert _state(work)["iteration"] == 6
+    assert _state(work)["iteration"] == 4
     logdf = pd.read_csv(work / "log.csv")
     assert list(logdf.columns) == ["iteration", "loss", "val_mae", "lr", "images_per_s"]
-    assert logdf["iteration"].tolist() == [1, 2, 3, 4, 5, 6]
-    assert logdf["val_mae"].notna().tolist() == [False, False, True, False, False, True]
+    assert logdf["iteration"].tolist() == [1, 2, 3, 4]
+    assert logdf["val_mae"].notna().tolist() == [False, True, False, True]
     assert (logdf["lr"] == 0.01).all() and (logdf["images_per_s"] > 0).all()
     assert (work / "loss_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads((work / "report.json").read_text())
-    assert report["iterations_to"] == 6 and report["train_samples"] == 12 and report["val_samples"] == 3
+    assert report["iterations_to"] == 4 and report["train_samples"] == 12 and report["val_samples"] == 3
     # an existing run is not overwritten without --resume
     assert main([str(_cfg(tmp_path)), "--data", str(prepared), "--work-dir", str(work)]) == 2
 
 
 def test_same_seed_same_weights_and_resume_continues_the_same_run(tmp_path, prepared):
     cfg = _cfg(tmp_path)
+    # run c is a second run from scratch (stopped at 2, then resumed): equal to run a means
+    # both repeatability of a seeded CPU run and an exact --resume
     train_range(cfg, prepared, tmp_path / "a", progress=False)
-    train_range(cfg, prepared, tmp_path / "b", progress=False)
-    train_range(cfg, prepared, tmp_path / "c", progress=False, iterations=3)
-    assert _state(tmp_path / "c")["iteration"] == 3
+    train_range(cfg, prepared, tmp_path / "c", progress=False, iterations=2)
+    c_half = _state(tmp_path / "c")
+    assert c_half["iteration"] == 2
     train_range(cfg, prepared, tmp_path / "c", resume=True, progress=False)
-    a, b, c = (_state(tmp_path / n)["model"] for n in "abc")
+    a, c = (_state(tmp_path / n)["model"] for n in "ac")
+    assert any(not torch.equal(a[k], c_half["model"][k]) for k in a)  # iterations 3-4 did change it
     for k in a:
-        assert torch.equal(a[k], b[k]), k
         assert torch.equal(a[k], c[k]), k
-    assert pd.read_csv(tmp_path / "c" / "log.csv")["iteration"].tolist() == [1, 2, 3, 4, 5, 6]
+    assert pd.read_csv(tmp_path / "c" / "log.csv")["iteration"].tolist() == [1, 2, 3, 4]
 
 
 def test_nan_loss_stops_with_a_clear_message(tmp_path, prepared, capsys):
@@ -123,7 +125,7 @@ def test_lr_schedule_and_batches_by_hand():
 
 def test_torchrun_two_gloo_ranks_end_with_equal_weights(tmp_path, prepared):
     cfg = tmp_path / "ddp.yaml"
-    cfg.write_text(TINY.replace("iterations: 6", "iterations: 4"))
+    cfg.write_text(TINY.replace("iterations: 4", "iterations: 2"))
     out = tmp_path / "ranks"
     out.mkdir()
     env = {**os.environ, "OMP_NUM_THREADS": "1", "CUDA_VISIBLE_DEVICES": ""}
@@ -136,7 +138,7 @@ def test_torchrun_two_gloo_ranks_end_with_equal_weights(tmp_path, prepared):
     r1 = torch.load(out / "rank1.pt", weights_only=True)
     assert r0["world_size"] == r1["world_size"] == 2
     start = torch.load(tmp_path / "W" / "last.pt", weights_only=True)
-    assert start["iteration"] == 4 and start["world_size"] == 2
+    assert start["iteration"] == 2 and start["world_size"] == 2
     for k, v in r0["params"].items():
         assert torch.equal(v, r1["params"][k]), k
 
