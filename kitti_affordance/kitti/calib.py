@@ -19,6 +19,7 @@ Equations (homogeneous 4-vectors, ``T_<to>_<from>`` maps points of ``<from>`` in
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -87,7 +88,7 @@ class Calibration:
                   lidar_height: float = KITTI_LIDAR_HEIGHT_M) -> "Calibration":
         """Parse the text of a KITTI calib file (``key: v1 v2 …`` lines, any order)."""
         values: dict[str, np.ndarray] = {}
-        for lineno, raw in enumerate(text.splitlines(), start=1):
+        for lineno, raw in enumerate(re.split(r"\r\n|\r|\n", text), start=1):
             line = raw.strip()
             if not line:
                 continue

@@ -9,6 +9,7 @@ ignore regions: they are read and kept but never count as vehicles.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -144,7 +145,7 @@ def read_labels(path: str | Path, results: bool | None = None) -> list[Object3D]
     except UnicodeDecodeError:
         raise BadInput(path, "not a UTF-8 text label file") from None
     objects = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
+    for lineno, line in enumerate(re.split(r"\r\n|\r|\n", text), start=1):
         if line.strip():
             objects.append(parse_label_line(line, path, lineno, results))
     return objects

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def read_split_file(path: str | Path) -> list[str]:
     except OSError as err:  # a path under a file, no permission, I/O error
         raise BadInput(path, f"cannot read split file ({err.strerror})") from None
     ids = []
-    for lineno, line in enumerate(text.splitlines(), start=1):
+    for lineno, line in enumerate(re.split(r"\r\n|\r|\n", text), start=1):
         tok = line.strip()
         if not tok:
             continue

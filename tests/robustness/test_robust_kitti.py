@@ -277,3 +277,16 @@ def test_missing_folder_and_path_under_a_file_are_bad_input(hostile_dir, read):
         with pytest.raises(BadInput, match=problem) as ei:
             read(path)
         assert str(ei.value).startswith(str(path))
+
+
+def test_line_numbers_count_only_real_line_ends(hostile_dir):
+    # \x0b, \x0c and \x1c are line breaks to str.splitlines() but not to an editor: line 2 is line 2
+    good = "Car 0.00 0 1.85 387.63 181.54 423.81 203.12 1.67 1.87 3.69 -16.53 2.39 58.49 1.57"
+    path = _write(hostile_dir, "vt.txt", f"{good}\x0b\x0c\x1c\r\nCar 1 2\n".encode())
+    with pytest.raises(BadInput) as ei:
+        read_labels(path)
+    assert ei.value.line == 2
+    assert len(read_labels(_write(hostile_dir, "vt ok.txt", f"{good}\x0b\n{good}\n".encode()))) == 2
+    with pytest.raises(BadInput) as ei:
+        read_split_file(_write(hostile_dir, "vt split.txt", b"1\x0b\x0c\nn\n"))
+    assert ei.value.line == 2
