@@ -182,3 +182,38 @@ def frame_grid(panels: list[np.ndarray], columns: int = 1, width: int = 1100) ->
             row += [r, np.full((h, 8, 3), 255, np.uint8)]
         rows += [np.concatenate(row[:-1], axis=1), np.full((8, columns * width + 8 * (columns - 1), 3), 255, np.uint8)]
     return np.concatenate(rows[:-1], axis=0)
+
+
+def pick_frames(targets: pd.DataFrame, frames: list[str], n: int) -> list[str]:
+    """Up to ``n`` of ``frames``, those with the most present cars first (then by id)."""
+    t = targets[targets["frame_id"].isin(set(frames))]
+    count = t.groupby("frame_id")["present"].sum().reindex(frames, fill_value=0)
+    order = sorted(frames, key=lambda f: (-int(count[f]), f))
+    return order[:n]
+
+
+def results_grid(convnet, detector, n_frames: int = 4, columns: int = 1,
+                 width: int = 1100) -> tuple[np.ndarray, list[str]]:
+    """The Figure-14b grid for two :class:`~kitti_affordance.viz.results.MethodRun`\\ s (either
+    may be None): frames of the ConvNet's (else the detector's) predictions, the KITTI split
+    folder from the prepared set's ``meta.json`` beside its targets. Returns (RGB grid, frame ids)."""
+    from kitti_affordance.errors import BadInput
+    from kitti_affordance.eval.score import read_predictions, read_targets
+    from kitti_affordance.viz.results import read_json
+
+    base = convnet if convnet is not None and convnet.predictions is not None else detector
+    if base is None or base.predictions is None or base.targets is None:
+        raise BadInput(None, "no method with predictions.csv and targets to draw frames of")
+    meta = read_json(base.targets.parent / "meta.json")
+    split_dir = Path(meta["root"])
+    targets = read_targets(base.targets)
+    conv = read_predictions(convnet.predictions) if convnet is not None and convnet.predictions else None
+    det_dir = detector.folder / "detections" if detector is not None else None
+    frames = sorted(set(read_predictions(base.predictions)["frame_id"]))
+    chosen = pick_frames(targets, frames, n_frames)
+    panels = []
+    for fid in chosen:
+        image, pts, calib, ov = overlay_for_frame(split_dir, fid, targets, conv,
+                                                  det_dir if det_dir is not None and det_dir.is_dir() else None)
+        panels.append(frame_panel(image, pts, calib, ov))
+    return frame_grid(panels, columns, width), chosen
