@@ -143,14 +143,15 @@ def filter_responses(feat: np.ndarray, filters: list[np.ndarray]) -> list[np.nda
     if H < h or W < w:
         return [np.zeros((0, 0), np.float32) for _ in filters]
     k = len(filters)
-    taps = np.stack(filters).astype(np.float32).transpose(3, 1, 2, 0).reshape(C, h * w * k)  # C × (i, j, k)
-    prod = (np.ascontiguousarray(feat, np.float32).reshape(H * W, C) @ taps).reshape(H, W, h, w, k)
+    taps = np.stack(filters).astype(np.float32).transpose(1, 2, 0, 3).reshape(h * w * k, C)  # (i, j, k) × C
+    flat = np.ascontiguousarray(feat, np.float32).reshape(H * W, C)
+    prod = (taps @ flat.T).reshape(h, w, k, H, W)  # one contiguous H×W map per tap
     hs, ws = H - h + 1, W - w + 1
-    out = np.zeros((hs, ws, k), np.float32)
+    out = np.zeros((k, hs, ws), np.float32)
     for i in range(h):  # over filter taps, never over pixels
         for j in range(w):
-            out += prod[i: i + hs, j: j + ws, i, j]
-    return [np.ascontiguousarray(out[..., m]) for m in range(k)]
+            out += prod[i, j, :, i: i + hs, j: j + ws]
+    return list(out)
 
 
 def distance_transform(resp: np.ndarray, deform: np.ndarray, radius: int
