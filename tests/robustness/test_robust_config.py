@@ -141,7 +141,10 @@ BUNDLED = [("prepare.yaml", "kitti_affordance.prepare", "PrepareConfig"),
            ("near.yaml", "kitti_affordance.train", "TrainConfig"),
            ("far_small.yaml", "kitti_affordance.train", "TrainConfig"),
            ("collect_driving.yaml", "kitti_affordance.collect", "CollectConfig"),
-           ("affordance.yaml", "kitti_affordance.train_affordance", "AffordanceTrainConfig")]
+           ("affordance.yaml", "kitti_affordance.train_affordance", "AffordanceTrainConfig"),
+           ("affordance_small.yaml", "kitti_affordance.train_affordance", "AffordanceTrainConfig"),
+           ("reflex.yaml", "kitti_affordance.train_affordance", "AffordanceTrainConfig"),
+           ("dpm_demo.yaml", "kitti_affordance.baselines.dpm.train", "DPMTrainConfig")]
 
 
 def _bundled(name: str, module: str, cls_name: str):
