@@ -1,0 +1,43 @@
+"""``perceive --images DIR | --video FILE --checkpoint C --out O``: the affordance ConvNet on real
+footage, the estimated lane layout and cars drawn over each frame (``O/perceive.mp4``)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.config import load_config
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="perceive", description="Run a simulator-trained affordance ConvNet on "
+                                "real footage and draw the lane layout and cars it estimates over each frame.")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--images", type=Path, help="folder of images (a KITTI image_2 folder works)")
+    src.add_argument("--video", type=Path, help="a video file OpenCV can read")
+    p.add_argument("--checkpoint", type=Path, required=True, help="affordance best.pt (train kind affordance)")
+    p.add_argument("--out", type=Path, required=True, help="output folder (perceive.mp4, estimates.csv)")
+    p.add_argument("--config", type=Path, default=None, help="YAML settings (see configs/perceive.yaml)")
+    p.add_argument("--fit", choices=("crop", "squash"), default=None, help="override the config's fit")
+    p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("-v", "--verbose", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    setup_logging(args.verbose)
+
+    def body() -> int:
+        from kitti_affordance.perceive import PerceiveConfig, perceive
+
+        over = {k: v for k, v in (("fit", args.fit), ("max_frames", args.max_frames)) if v is not None}
+        cfg = load_config(args.config, PerceiveConfig, **over) if args.config else PerceiveConfig(**over)
+        rep = perceive(args.checkpoint, args.out, images=args.images, video=args.video, config=cfg,
+                       progress=not args.no_progress)
+        print(f"{rep['did']}; wrote {args.out / 'perceive.mp4'}")
+        return 0
+
+    return run_command("perceive", body)

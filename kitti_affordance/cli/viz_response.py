@@ -1,0 +1,37 @@
+"""``viz_response --checkpoint C --images DIR --layer conv4 --out O``: conv response maps (Figure 16)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from kitti_affordance.cli.common import run_command, setup_logging
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="viz_response", description="Per pixel the largest filter response of a "
+                                "conv layer (the paper's Figure 16), beside each input image, as PNGs.")
+    p.add_argument("--checkpoint", type=Path, required=True, help="affordance, reflex or range-net best.pt")
+    p.add_argument("--images", type=Path, required=True,
+                   help="folder of images, a collect_driving folder (images.npy) or an N×H×W×3 .npy")
+    p.add_argument("--layer", default="conv4", help="conv1..convN (default conv4)")
+    p.add_argument("--limit", type=int, default=32, help="at most this many images (default 32)")
+    p.add_argument("--out", type=Path, required=True, help="output folder")
+    p.add_argument("-v", "--verbose", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    setup_logging(args.verbose)
+
+    def body() -> int:
+        from kitti_affordance.fileio import check_output_dir
+        from kitti_affordance.viz.response import write_response_maps
+
+        check_output_dir(args.out)
+        rep = write_response_maps(args.checkpoint, args.images, args.layer, args.out, limit=args.limit)
+        print(f"{rep['did']}; wrote {args.out}")
+        return 0
+
+    return run_command("viz_response", body)
