@@ -1,13 +1,16 @@
-"""Camera images of a :class:`~kitti_affordance.sim.scene.Scene`: numpy ground + OpenCV polygons.
+"""Camera images of a :class:`~kitti_affordance.sim.scene.Scene`: an atlas-mapped ground + OpenCV polygons.
 
-The ground (asphalt, shoulders, markings, gravel, grass) is shaded per pixel from each pixel's
-Frenet ``(s, d)``; the sky and far haze are precomputed per camera. Vehicles (body, cabin with
-windows, wheels, tail and head lights) and guard-rail segments are convex quads filled with
-OpenCV in painter's order: objects far to near by the distance of their centre from the camera,
-back faces culled, each object's parts in a fixed order that is correct for a box-like car seen
-from any side. Quads crossing the near plane are clipped in 3D. The optional id buffer draws
-each vehicle's labelled 3D box (its 8 corners) in the same order: id ``k + 1`` for vehicle
-``k``, :data:`ID_RAIL` for guard rails, 0 for the rest.
+The ground (asphalt, shoulders, markings, gravel, grass) is coloured per pixel from each pixel's
+Frenet ``(s, d)``: the colours of one 48 m tile of the road's ground in ``(s, d)`` are built once
+per road appearance (:func:`ground_atlas`), and each frame maps the ground pixels to atlas cells
+and looks them up with one ``cv2.remap``; the sky and the far haze are precomputed per camera.
+Vehicles (body, cabin with windows, wheels, tail and head lights) and guard-rail segments are
+convex quads filled with OpenCV in painter's order: objects far to near by the distance of their
+centre from the camera, back faces culled, each object's parts in a fixed order that is correct
+for a box-like car seen from any side; all quads of a frame are culled, shaded and projected
+in one batch. Quads crossing the near plane are clipped in 3D. The id buffer draws each
+vehicle's labelled 3D box as its silhouette (the convex hull of its projected corners) in the
+same order: id ``k + 1`` for vehicle ``k``, :data:`ID_RAIL` for guard rails, 0 for the rest.
 
 Output images are RGB uint8 H×W×3.
 """
@@ -15,13 +18,14 @@ Output images are RGB uint8 H×W×3.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import cv2
 import numpy as np
 
 from kitti_affordance.sim.camera import Camera
 from kitti_affordance.sim.scene import SHAPES, Scene
-from kitti_affordance.sim.textures import TEX_SIZE, TEXEL_M, asphalt_textures, grass_texture, wear_texture
+from kitti_affordance.sim.textures import N_ASPHALT, TEX_SIZE, TEXEL_M, asphalt_textures, grass_texture, wear_texture
 
 ID_RAIL = 65535
 NEAR_M = 0.05
@@ -135,6 +139,99 @@ _BOX = np.array(_quads(_prism((-0.5, 0.5), (-0.5, 0.5), 0.5, 0.5, 0.0, 1.0),
                        ("front", "back", "right", "left", "top", "bottom")))
 
 
+_TEMPLATE_QUADS = np.stack([t[0] for t in _TEMPLATES])  # shapes × Q × 4 × 3 (unit box coordinates)
+_TEMPLATE_ROLES = _TEMPLATES[0][1]
+assert all(np.array_equal(t[1], _TEMPLATE_ROLES) for t in _TEMPLATES)  # one part layout for every shape
+# the labelled box's 8 corners (unit box coordinates) and its 12 edges
+_BOX_CORNERS = _prism((-0.5, 0.5), (-0.5, 0.5), 0.5, 0.5, 0.0, 1.0)
+_BOX_EDGES = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4], [0, 4], [1, 5], [2, 6], [3, 7]])
+_RAIL_RGB = (172.0, 172.0, 176.0)
+_ROLE_TABLE = np.array([(0, 0, 0)] + [_ROLE_RGB[r] for r in (WINDOW, WHEEL, TAIL, HEAD)], np.float64)
+# per template quad: the normal (q1 − q0) × (q3 − q0) and the centroid, in unit box coordinates
+_TEMPLATE_NORMALS = np.cross(_TEMPLATE_QUADS[:, :, 1] - _TEMPLATE_QUADS[:, :, 0],
+                             _TEMPLATE_QUADS[:, :, 3] - _TEMPLATE_QUADS[:, :, 0])
+_TEMPLATE_CENTROIDS = _TEMPLATE_QUADS.mean(axis=2)
+
+
+def _min4(a: np.ndarray) -> np.ndarray:
+    """Minimum over the 4 vertices (axis 1) of a P×4 array (faster than ``min(axis=1)``)."""
+    return np.minimum(np.minimum(a[:, 0], a[:, 1]), np.minimum(a[:, 2], a[:, 3]))
+
+
+def _max4(a: np.ndarray) -> np.ndarray:
+    """Maximum over the 4 vertices (axis 1) of a P×4 array."""
+    return np.maximum(np.maximum(a[:, 0], a[:, 1]), np.maximum(a[:, 2], a[:, 3]))
+
+# ground atlas: one tile of the road's ground colours in Frenet (s, d), looked up per pixel
+ATLAS_RES_D_M = 0.025  # m per atlas column across the road (markings are 0.15 m wide)
+ATLAS_PERIOD_S_M = 48.0  # m: the 16 m texture tile and the 12 m dash cycle both repeat
+_TILE_M = TEX_SIZE * TEXEL_M  # 16 m: textures repeat every tile along s and d
+_GRAVEL_M = 1.2  # gravel strip beyond the shoulders of guard-rail roads
+_ATLASES: dict[tuple, tuple[np.ndarray, float]] = {}
+_ATLAS_CACHE = 8
+
+
+def ground_atlas(road) -> tuple[np.ndarray, float]:
+    """``(A, d0)``: the ground colours of ``road`` (before haze) as an S×D×3 uint8 RGB tile in
+    Frenet coordinates, row ``i`` ↔ ``s ∈ [i, i+1)·TEXEL_M`` (mod :data:`ATLAS_PERIOD_S_M`),
+    column ``j`` ↔ ``d ∈ d0 + [j, j+1)·ATLAS_RES_D_M`` (m); the first and last
+    :data:`_TILE_M` metres of columns are grass, which repeats every ``_TILE_M`` beyond them.
+
+    Classes (from ``d``, the dash phase of ``s`` and the wear texture): lane asphalt, shoulder,
+    markings (dashed 3 m on / 9 m off inside, solid at the edges, worn), gravel, grass.
+    Built once per road appearance and cached.
+    """
+    key = (road.n_lanes, road.lane_width, road.shoulder_width, road.roadside, road.texture_id, road.darkness,
+           road.marking_wear)
+    hit = _ATLASES.get(key)
+    if hit is not None:
+        return hit
+    lw, n_l, width, sh = road.lane_width, road.n_lanes, road.width, road.shoulder_width
+    d0 = _TILE_M * np.floor((-sh - _GRAVEL_M - _TILE_M) / _TILE_M)
+    d1 = _TILE_M * np.ceil((width + sh + _GRAVEL_M + _TILE_M) / _TILE_M)
+    n_d = int(round((d1 - d0) / ATLAS_RES_D_M))
+    n_s = int(round(ATLAS_PERIOD_S_M / TEXEL_M))
+    d = (d0 + (np.arange(n_d) + 0.5) * ATLAS_RES_D_M)[None, :]  # cell centres
+    s = ((np.arange(n_s) + 0.5) * TEXEL_M)[:, None]
+    # classes: 0 lane asphalt, 1 shoulder, 2 marking, 3 gravel, 4 grass
+    cls = np.full((n_s, n_d), 4, np.uint8)
+    if road.roadside == "guardrail":
+        cls[:, ((d > -sh - _GRAVEL_M) & (d < width + sh + _GRAVEL_M))[0]] = 3
+    cls[:, ((d >= -sh) & (d <= width + sh))[0]] = 1
+    cls[:, ((d >= 0) & (d <= width))[0]] = 0
+    iu = np.floor(s * (1.0 / TEXEL_M)).astype(np.int64) & (TEX_SIZE - 1)
+    iv = np.floor(d * (1.0 / TEXEL_M)).astype(np.int64) & (TEX_SIZE - 1)
+    tidx = iu * TEX_SIZE + iv
+    k = np.rint(d * (1.0 / lw))
+    line = (np.abs(d - k * lw) < MARKING_HALF_WIDTH_M) & (k >= 0) & (k <= n_l)
+    inner = (k > 0) & (k < n_l)
+    dashed = (np.floor(s * (1.0 / DASH_M)).astype(np.int64) & 3) == 0  # DASH_M on, 3 DASH_M off
+    paint = line & (~inner | dashed) & (wear_texture().ravel().take(tidx) >= road.marking_wear)
+    cls[paint] = 2
+    grey = 125.0 - 70.0 * road.darkness
+    palette = np.array([[grey, grey, grey * 1.02], [grey * 1.12, grey * 1.1, grey * 1.05], [228, 228, 220],
+                        [140, 132, 118], [72, 112, 48]], np.float32)
+    asphalt = asphalt_textures()[road.texture_id % N_ASPHALT].ravel()
+    tex = np.where(cls <= 1, asphalt.take(tidx), grass_texture().ravel().take(tidx))
+    tex[cls == 2] = 1.0
+    atlas = np.clip(palette[cls] * tex[..., None] + 0.5, 0, 255).astype(np.uint8)
+    if len(_ATLASES) >= _ATLAS_CACHE:
+        _ATLASES.pop(next(iter(_ATLASES)))
+    _ATLASES[key] = (atlas, float(d0))
+    return atlas, float(d0)
+
+
+@lru_cache(maxsize=4)
+def _noise_bank(h: int, w: int) -> np.ndarray:
+    """(2h)×(2w)×3 int16 Gaussian noise, 16 × N(0, 1), from a fixed seed (made once per size)."""
+    rng = np.random.default_rng(_NOISE_SEED)
+    return np.clip(np.rint(rng.standard_normal((2 * h, 2 * w, 3), dtype=np.float32) * 16.0), -127, 127
+                   ).astype(np.int16)
+
+
+_NOISE_SEED = 20151
+
+
 @dataclass(frozen=True)
 class Jitter:
     """Image jitter: per-channel ``gain`` (3 factors), ``brightness`` factor, Gaussian ``blur``
@@ -154,13 +251,23 @@ class Jitter:
                    float(strength * rng.uniform(0.0, 4.0)))
 
     def apply(self, rgb: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Return the jittered copy of an RGB uint8 image (noise drawn from ``rng``)."""
-        img = rgb.astype(np.float32) * (np.asarray(self.gain, np.float32) * self.brightness)
+        """Return the jittered copy of an H×W×3 RGB uint8 image.
+
+        Gain and brightness go through a per-channel lookup table, the blur is OpenCV's on
+        uint8, and the noise is a window of a fixed (2H)×(2W) Gaussian noise field at an offset
+        drawn from ``rng`` (so a frame's noise is independent per pixel and differs between
+        frames, without drawing H·W·3 normals per frame)."""
+        g = np.asarray(self.gain, np.float64) * self.brightness
+        lut = np.clip(np.arange(256.0)[:, None] * g[None, :] + 0.5, 0, 255).astype(np.uint8).reshape(256, 1, 3)
+        img = cv2.LUT(np.ascontiguousarray(rgb), lut)
         if self.blur > 0.05:
             img = cv2.GaussianBlur(img, (0, 0), self.blur)
         if self.noise > 0:
-            img += rng.standard_normal(img.shape, dtype=np.float32) * self.noise
-        return np.clip(img + 0.5, 0, 255).astype(np.uint8)
+            h, w = img.shape[:2]
+            bank = _noise_bank(h, w)
+            oy, ox = int(rng.integers(0, h + 1)), int(rng.integers(0, w + 1))
+            img = cv2.addWeighted(img, 1.0, bank[oy:oy + h, ox:ox + w], self.noise / 16.0, 0.0, dtype=cv2.CV_8U)
+        return img
 
 
 class Renderer:
@@ -181,9 +288,10 @@ class Renderer:
         down = -rays[:, 2]
         with np.errstate(divide="ignore"):
             t = np.where(down > 1e-6, camera.up / np.maximum(down, 1e-12), np.inf)
-        fwd = camera.forward + t * rays[:, 0]
-        lat = camera.left + t * rays[:, 1]
-        dist = np.hypot(fwd - camera.forward, lat - camera.left)
+        with np.errstate(invalid="ignore"):
+            fwd = camera.forward + t * rays[:, 0]
+            lat = camera.left + t * rays[:, 1]
+            dist = np.hypot(fwd - camera.forward, lat - camera.left)
         self._rows = abs(camera.roll) < 1e-12  # level camera: one forward distance per image row
         if self._rows:
             fwd_row = fwd.reshape(h, w)[:, 0]
@@ -191,29 +299,31 @@ class Renderer:
             self._row0 = int(np.argmax(ground_rows)) if ground_rows.any() else h
             ground = np.zeros((h, w), bool)
             ground[self._row0:] = True
-            ground = ground.ravel()
-            self._fwd = fwd_row[self._row0:, None]
-            self._lat = lat.reshape(h, w)[self._row0:].astype(np.float64)
-            self._fog = (fog * np.clip((self._fwd - camera.forward) / self.max_distance, 0, 1) ** 2
-                         ).astype(np.float32)[..., None]
+            self._fwd = fwd_row[self._row0:]  # per ground row
+            self._lat = lat.reshape(h, w)[self._row0:].astype(np.float32)
+            fog_px = fog * np.clip((self._fwd - camera.forward) / self.max_distance, 0, 1) ** 2
+            fog_px = np.repeat(fog_px[:, None], w, axis=1)
+            self._mask = None
         else:
-            ground = np.isfinite(t) & (dist <= self.max_distance)
-            self._gidx = np.flatnonzero(ground)
-            self._fwd = fwd[ground]
-            self._lat = lat[ground]
-            self._fog = (fog * (dist[ground] / self.max_distance) ** 2).astype(np.float32)[:, None]
+            self._row0 = 0
+            ground = (np.isfinite(t) & (dist <= self.max_distance)).reshape(h, w)
+            self._fwd = np.where(ground, fwd.reshape(h, w), camera.forward)  # per pixel
+            self._lat = np.where(ground, lat.reshape(h, w), camera.left).astype(np.float32)
+            fog_px = fog * np.clip(np.where(ground, dist.reshape(h, w), 0.0) / self.max_distance, 0, 1) ** 2
+            self._mask = ground.astype(np.uint8)
+        self._w_haze = fog_px.astype(np.float32)
+        self._w_ground = (1.0 - fog_px).astype(np.float32)
         # background: sky gradient above the horizon, haze below it (far ground)
         zenith = np.array([70, 120, 200], np.float32)
         horizon = np.array([205, 215, 228], np.float32)
         self.haze = horizon * 0.97
         up = np.clip(rays[:, 2] * 4.0, 0.0, 1.0)[:, None]
         bg = horizon * (1 - up) + zenith * up
-        bg[(rays[:, 2] < 0) & ~ground] = self.haze
+        bg[(rays[:, 2] < 0) & ~ground.ravel()] = self.haze
         self._background = np.clip(bg + 0.5, 0, 255).astype(np.uint8).reshape(h, w, 3)
+        self._haze_img = np.empty(self._lat.shape + (3,), np.uint8)
+        self._haze_img[:] = np.clip(self.haze + 0.5, 0, 255).astype(np.uint8)
         self._K = camera.K
-        self._asphalt = asphalt_textures()
-        self._wear = wear_texture()
-        self._grass = grass_texture()
 
     # ------------------------------------------------------------------ geometry
     def camera_pose(self, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
@@ -234,8 +344,15 @@ class Renderer:
         return uv, pc[:, 2]
 
     # ------------------------------------------------------------------ ground
-    def _ground(self, scene: Scene, img_flat: np.ndarray) -> None:
+    def _ground(self, scene: Scene, img: np.ndarray) -> None:
+        """Shade the ground pixels of ``img`` (H×W×3) from their Frenet ``(s, d)``.
+
+        The reference line is tabulated every 2 m ahead of the host in the host-local frame and
+        interpolated at each ground row's (or pixel's) forward distance; the foot point is
+        first-order. ``(s, d)`` become atlas coordinates and one ``cv2.remap`` (nearest) looks
+        the colours up; the haze is one ``cv2.blendLinear`` with precomputed weights."""
         road = scene.road
+        atlas, d0 = ground_atlas(road)
         x, y, yaw = scene.host_pose
         c, s = np.cos(yaw), np.sin(yaw)
         s_host = scene.host_frenet_s()
@@ -249,45 +366,33 @@ class Renderer:
         if len(inc):  # keep the part where forward distance grows along s
             stop = inc[0] + 1
             tx, ty, tpsi, table_s = tx[:stop], ty[:stop], tpsi[:stop], table_s[:stop]
-        fwd, lat = self._fwd, self._lat
-        key = fwd.ravel()
-        s_a = np.interp(key, tx, table_s).reshape(fwd.shape)
-        y_r = np.interp(key, tx, ty).reshape(fwd.shape)
-        psi = np.interp(key, tx, tpsi).reshape(fwd.shape)
-        delta = lat - y_r
-        sp, cp = np.sin(psi), np.cos(psi)
-        s_px = s_a + delta * sp  # first-order foot point on the reference line
-        d_px = delta * cp
-        lw, n_l = road.lane_width, road.n_lanes
-        width, sh = road.width, road.shoulder_width
-        # classes: 0 lane asphalt, 1 shoulder, 2 marking, 3 gravel, 4 grass
-        cls = np.full(d_px.shape, 4, np.uint8)
-        if road.roadside == "guardrail":
-            cls[(d_px > -sh - 1.2) & (d_px < width + sh + 1.2)] = 3
-        cls[(d_px >= -sh) & (d_px <= width + sh)] = 1
-        cls[(d_px >= 0) & (d_px <= width)] = 0
-        iu = (s_px * (1.0 / TEXEL_M)).astype(np.int64) & (TEX_SIZE - 1)
-        iv = (d_px * (1.0 / TEXEL_M)).astype(np.int64) & (TEX_SIZE - 1)
-        tidx = iu * TEX_SIZE + iv
-        k = np.rint(d_px * (1.0 / lw))
-        line = (np.abs(d_px - k * lw) < MARKING_HALF_WIDTH_M) & (k >= 0) & (k <= n_l)
-        inner = (k > 0) & (k < n_l)
-        dashed = (np.floor(s_px * (1.0 / DASH_M)).astype(np.int64) & 3) == 0  # DASH_M on, 3 DASH_M off
-        paint = line & (~inner | dashed) & (self._wear.ravel().take(tidx) >= road.marking_wear)
-        cls[paint] = 2
-        grey = 125.0 - 70.0 * road.darkness
-        palette = np.array([[grey, grey, grey * 1.02], [grey * 1.12, grey * 1.1, grey * 1.05], [228, 228, 220],
-                            [140, 132, 118], [72, 112, 48]], np.float32)
-        asphalt = self._asphalt[road.texture_id % len(self._asphalt)].ravel()
-        tex = np.where(cls <= 1, asphalt.take(tidx), self._grass.ravel().take(tidx))
-        tex[cls == 2] = 1.0
-        col = palette[cls] * tex[..., None]
-        col = col * (1.0 - self._fog) + self.haze * self._fog
-        out = np.clip(col, 0, 255).astype(np.uint8)
+        s_base = ATLAS_PERIOD_S_M * np.floor(s_host / ATLAS_PERIOD_S_M)
+        s_a = np.interp(self._fwd, tx, table_s - s_base)
+        y_r = np.interp(self._fwd, tx, ty)
+        psi = np.interp(self._fwd, tx, tpsi)
+        if self._rows:  # per-row values broadcast along the row
+            s_a, y_r, psi = s_a[:, None], y_r[:, None], psi[:, None]
+        delta = self._lat - y_r.astype(np.float32)
+        # first-order foot point: s = s_a + δ sin ψ, d = δ cos ψ, in atlas cells (−½: round → floor)
+        map_s = delta * (np.sin(psi) / TEXEL_M).astype(np.float32) + (s_a / TEXEL_M - 0.5).astype(np.float32)
+        map_d = delta * (np.cos(psi) / ATLAS_RES_D_M).astype(np.float32) + np.float32(-d0 / ATLAS_RES_D_M - 0.5)
+        n_d = atlas.shape[1]
+        period = np.float32(_TILE_M / ATLAS_RES_D_M)
+        lo, hi = float(map_d.min()), float(map_d.max())
+        if lo < 0.0:  # beyond the atlas: grass, which repeats every tile (x − P⌊x/P⌋, not np.mod: 50× slower)
+            m = map_d < 0.0
+            x = map_d[m]
+            map_d[m] = x - np.floor(x * (1.0 / period)) * period
+        if hi > n_d - 1.0:
+            m = map_d > n_d - 1.0
+            x = map_d[m] - (n_d - period)
+            map_d[m] = x - np.floor(x * (1.0 / period)) * period + (n_d - period)
+        col = cv2.remap(atlas, map_d, map_s, cv2.INTER_NEAREST, borderMode=cv2.BORDER_WRAP)
         if self._rows:
-            img_flat.reshape(self.camera.height, self.camera.width, 3)[self._row0:] = out
+            cv2.blendLinear(col, self._haze_img, self._w_ground, self._w_haze, dst=img[self._row0:])
         else:
-            img_flat[self._gidx] = out
+            out = cv2.blendLinear(col, self._haze_img, self._w_ground, self._w_haze)
+            cv2.copyTo(out, self._mask, img)
 
     # ------------------------------------------------------------------ objects
     def _rail_quads(self, scene: Scene) -> np.ndarray:
@@ -298,7 +403,7 @@ class Renderer:
         s0 = np.floor(scene.host_frenet_s() / RAIL_STEP_M) * RAIL_STEP_M
         ss = np.arange(s0 - 2 * RAIL_STEP_M, s0 + 160.0, RAIL_STEP_M)
         out = []
-        for d in (-road.shoulder_width - 0.6, road.width + road.shoulder_width + 0.6):
+        for d in (-road.shoulder_width - 0.6, road.width + road.shoulder_width + 0.6):  # two sides
             p = road.frenet_to_world(ss, d)
             a, b = p[:-1], p[1:]
             z0 = np.full(len(a), RAIL_Z[0])
@@ -307,99 +412,160 @@ class Renderer:
                                  np.column_stack([b, z1]), np.column_stack([a, z1])], axis=1))
         return np.concatenate(out)
 
-    def _vehicle_quads(self, scene: Scene, boxes: bool) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Per vehicle: (Q×4×3 world quads, Q roles) of its shape, or of its box if ``boxes``."""
+    def _box_corners(self, scene: Scene) -> np.ndarray:
+        """N×8×3 world corners of the vehicles' labelled boxes."""
         veh = scene.vehicles
-        out = []
-        for k in range(len(veh)):  # one vehicle per iteration; its quads are vectorised
-            if boxes:
-                unit, roles = _BOX, np.full(len(_BOX), BODY)
-            else:
-                unit, roles = _TEMPLATES[int(veh.shape[k])]
-            l, w, h = veh.lwh[k]
-            local = unit * np.array([l, w, h])
-            c, s = np.cos(veh.yaw[k]), np.sin(veh.yaw[k])
-            wx = veh.xy[k, 0] + c * local[..., 0] - s * local[..., 1]
-            wy = veh.xy[k, 1] + s * local[..., 0] + c * local[..., 1]
-            out.append((np.stack([wx, wy, local[..., 2]], axis=-1), roles))
-        return out
+        local = _BOX_CORNERS[None] * veh.lwh[:, None, :]
+        c, s = np.cos(veh.yaw)[:, None], np.sin(veh.yaw)[:, None]
+        wx = veh.xy[:, 0, None] + c * local[..., 0] - s * local[..., 1]
+        wy = veh.xy[:, 1, None] + s * local[..., 0] + c * local[..., 1]
+        return np.stack([wx, wy, local[..., 2]], axis=-1)
 
-    def _draw(self, scene: Scene, img: np.ndarray, ids: bool) -> None:
-        centre, rot = self.camera_pose(scene)
-        rails = self._rail_quads(scene)
-        vehicles = self._vehicle_quads(scene, boxes=ids)
-        items: list[tuple[float, int]] = []  # (distance, index: ≥ 0 vehicle, < 0 rail −1−r)
-        if len(rails):
-            dr = np.linalg.norm(rails.mean(axis=1) - centre, axis=1)
-            items += [(float(d), -1 - r) for r, d in enumerate(dr)]
+    def _order(self, scene: Scene, centre: np.ndarray, rail_centres: np.ndarray) -> np.ndarray:
+        """Painter's order of the items (rails 0..R−1, then vehicles R..R+N−1): far to near by
+        the distance of their centre from the camera (ties: rails first, then by index)."""
         veh = scene.vehicles
-        if len(veh):
-            dv = np.linalg.norm(np.column_stack([veh.xy, veh.lwh[:, 2] / 2]) - centre, axis=1)
-            items += [(float(d), k) for k, d in enumerate(dv)]
-        items.sort(key=lambda t: -t[0])
-        for _, idx in items:  # far to near
-            if idx < 0:
-                quads = rails[-1 - idx][None]
-                self._fill(img, quads, rot, centre, [ID_RAIL] if ids else [((172.0, 172.0, 176.0), False)], cull=False, shade=not ids)
-            else:
-                quads, roles = vehicles[idx]
-                if ids:
-                    colours = [idx + 1] * len(quads)
-                else:
-                    body = tuple(float(v) for v in veh.colour[idx])
-                    colours = [body if r == BODY else _ROLE_RGB[r] for r in roles.tolist()]
-                    colours = [(c, r in _UNSHADED) for c, r in zip(colours, roles.tolist())]
-                self._fill(img, quads, rot, centre, colours, cull=True, shade=not ids)
+        cv = np.column_stack([veh.xy, veh.lwh[:, 2] / 2]) - centre
+        cr = rail_centres - centre
+        dist = np.concatenate([np.einsum("ij,ij->i", cr, cr), np.einsum("ij,ij->i", cv, cv)])
+        return np.argsort(-dist, kind="stable")
 
-    def _fill(self, img: np.ndarray, quads: np.ndarray, rot: np.ndarray, centre: np.ndarray,
-              colours: list, cull: bool, shade: bool) -> None:
-        """Fill Q×4×3 world quads (back faces culled if ``cull``), near-plane clipped."""
-        normals = np.cross(quads[:, 1] - quads[:, 0], quads[:, 3] - quads[:, 0])
-        if cull:
-            vis = np.einsum("qi,qi->q", normals, centre - quads.mean(axis=1)) > 1e-9
-        else:
-            vis = np.ones(len(quads), bool)
-        if not vis.any():
-            return
-        pc = (quads.reshape(-1, 3) - centre) @ rot.T
-        pc = pc.reshape(-1, 4, 3)
+    def _to_pixels(self, pc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Camera-frame quads P×4×3 → (P×4×2 int32 fixed-point pixels, all-in-front mask, drawable
+        mask: not all behind, and (for quads in front) overlapping the image without overflow)."""
         z = pc[..., 2]
-        in_front = (z > NEAR_M).all(axis=1)
-        behind = (z <= NEAR_M).all(axis=1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            uv = (pc @ self._K.T)[..., :2] / np.where(z > NEAR_M, z, 1.0)[..., None]
-        pix = np.round(uv * _SCALE)
-        ok = np.all(np.abs(pix) < 2**30, axis=(1, 2))
-        if shade:
-            nrm = normals / (np.linalg.norm(normals, axis=1, keepdims=True) + 1e-12)
-            light = 0.45 + 0.55 * np.clip(nrm @ _SUN, 0.0, 1.0)
-            if not cull:
-                light = 0.45 + 0.55 * np.abs(nrm @ _SUN)
-        for q in np.flatnonzero(vis & ~behind).tolist():  # one OpenCV call per visible quad
-            if in_front[q] and ok[q]:
-                pts = pix[q].astype(np.int32)
+        zmin, zmax = _min4(z), _max4(z)
+        front = zmin > NEAR_M
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            uv = (pc @ (self._K[:2] * _SCALE).T) / np.where(z > NEAR_M, z, 1.0)[..., None]
+        u, v = uv[..., 0], uv[..., 1]
+        umin, umax, vmin, vmax = _min4(u), _max4(u), _min4(v), _max4(v)
+        w, h = self.camera.width * _SCALE, self.camera.height * _SCALE
+        ok = np.maximum(np.maximum(-umin, umax), np.maximum(-vmin, vmax)) < 2**30
+        seen = (umax >= -_SCALE) & (umin <= w) & (vmax >= -_SCALE) & (vmin <= h)
+        draw = (zmax > NEAR_M) & (~front | (ok & seen))
+        front &= ok
+        pix = np.rint(np.where(front[:, None, None], uv, 0.0)).astype(np.int32)
+        return pix, front, draw
+
+    def _clipped(self, poly: np.ndarray) -> np.ndarray | None:
+        """Fixed-point pixels of a camera-frame polygon clipped to the near plane (None: nothing left)."""
+        cut = _clip_near(poly)
+        if len(cut) < 3:
+            return None
+        p = np.round((cut @ self._K.T)[:, :2] / cut[:, 2:3] * _SCALE)
+        if not np.all(np.abs(p) < 2**30):
+            return None
+        return p.astype(np.int32)
+
+    def _draw_colour(self, scene: Scene, img: np.ndarray) -> None:
+        """Vehicles (shaded parts) and guard rails into ``img``, far to near.
+
+        Culling and shading use each template quad's normal and centroid scaled to the vehicle
+        ((S a) × (S b) = det S · S⁻¹ (a × b) for the diagonal size matrix S), so only the vertices
+        of front-facing quads are transformed and projected."""
+        centre, rot = self.camera_pose(scene)
+        veh = scene.vehicles
+        rails = self._rail_quads(scene)
+        n_r, n_v = len(rails), len(veh)
+        if n_r + n_v == 0:
+            return
+        verts, items, colours = [], [], []
+        rail_centres = rails.mean(axis=1) if n_r else np.zeros((0, 3))
+        if n_r:
+            nr = np.cross(rails[:, 1] - rails[:, 0], rails[:, 3] - rails[:, 0])
+            sun = np.abs(nr @ _SUN) / (np.linalg.norm(nr, axis=1) + 1e-12)
+            verts.append(rails)
+            items.append(np.arange(n_r))
+            colours.append(np.asarray(_RAIL_RGB)[None, :] * (0.45 + 0.55 * sun)[:, None])
+        if n_v:
+            l, w, h = veh.lwh[:, 0:1], veh.lwh[:, 1:2], veh.lwh[:, 2:3]
+            shape = veh.shape
+            c, s = np.cos(veh.yaw)[:, None], np.sin(veh.yaw)[:, None]
+            nu = _TEMPLATE_NORMALS[shape]  # N×Q×3
+            nx, ny, nz = nu[..., 0] * (w * h), nu[..., 1] * (l * h), nu[..., 2] * (l * w)
+            nwx, nwy = c * nx - s * ny, s * nx + c * ny
+            cu = _TEMPLATE_CENTROIDS[shape]
+            cx, cy, cz = cu[..., 0] * l, cu[..., 1] * w, cu[..., 2] * h
+            tx = centre[0] - (veh.xy[:, 0:1] + c * cx - s * cy)
+            ty = centre[1] - (veh.xy[:, 1:2] + s * cx + c * cy)
+            vis = nwx * tx + nwy * ty + nz * (centre[2] - cz) > 1e-9
+            k, q = np.nonzero(vis)  # front-facing parts, vehicle by vehicle in template order
+            norm = np.sqrt(nwx[k, q] ** 2 + nwy[k, q] ** 2 + nz[k, q] ** 2) + 1e-12
+            sun = (nwx[k, q] * _SUN[0] + nwy[k, q] * _SUN[1] + nz[k, q] * _SUN[2]) / norm
+            roles = _TEMPLATE_ROLES[q]
+            light = np.where(np.isin(roles, _UNSHADED), 1.0, 0.45 + 0.55 * np.clip(sun, 0.0, 1.0))
+            rgb = np.where((roles == BODY)[:, None], veh.colour[k].astype(np.float64), _ROLE_TABLE[roles])
+            local = _TEMPLATE_QUADS[shape[k], q] * veh.lwh[k][:, None, :]  # P×4×3
+            ck, sk = c[k], s[k]
+            wx = veh.xy[k, 0:1] + ck * local[..., 0] - sk * local[..., 1]
+            wy = veh.xy[k, 1:2] + sk * local[..., 0] + ck * local[..., 1]
+            verts.append(np.stack([wx, wy, local[..., 2]], axis=-1))
+            items.append(n_r + k)
+            colours.append(rgb * light[:, None])
+        order = self._order(scene, centre, rail_centres)
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        item = np.concatenate(items)
+        seq = np.argsort(rank[item], kind="stable")  # far items first, parts in template order
+        pc = (np.concatenate(verts)[seq] - centre) @ rot.T
+        self._fill_sequence(img, pc, np.concatenate(colours)[seq].tolist())
+
+    def _fill_sequence(self, img: np.ndarray, pc: np.ndarray, colours: list) -> None:
+        """Fill camera-frame quads ``pc`` (P×4×3) in their order with ``colours`` (near-plane
+        clipped, those outside the image skipped): one OpenCV call per drawn quad."""
+        pix, front, draw = self._to_pixels(pc)
+        fill = cv2.fillConvexPoly
+        for i in np.flatnonzero(draw).tolist():  # one polygon per iteration, in painter's order
+            if front[i]:
+                fill(img, pix[i], colours[i], cv2.LINE_8, _SHIFT)
             else:
-                poly = _clip_near(pc[q])
-                if len(poly) < 3:
-                    continue
+                p = self._clipped(pc[i])
+                if p is not None:
+                    fill(img, p, colours[i], cv2.LINE_8, _SHIFT)
+
+    def box_hulls(self, scene: Scene) -> list[np.ndarray | None]:
+        """Per vehicle, its labelled 3D box's silhouette: the convex hull (K×2 int32 pixels in
+        1/16 px fixed point) of the box clipped to the near plane, or None when nothing is in front."""
+        veh = scene.vehicles
+        if not len(veh):
+            return []
+        centre, rot = self.camera_pose(scene)
+        pc = (self._box_corners(scene) - centre) @ rot.T  # N×8×3 camera frame
+        z = pc[..., 2]
+        front, behind = (z > NEAR_M).all(axis=1), (z <= NEAR_M).all(axis=1)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            uv = np.rint((pc @ (self._K[:2] * _SCALE).T) / np.where(z > NEAR_M, z, 1.0)[..., None])
+        ok = (np.abs(uv) < 2**30).all(axis=(1, 2))
+        behind |= front & ~ok
+        pix = np.where(ok[:, None, None], uv, 0.0).astype(np.int32)
+        out: list[np.ndarray | None] = []
+        for k in range(len(veh)):  # one vehicle per iteration (8 corners each)
+            if behind[k]:
+                out.append(None)
+                continue
+            if front[k]:
+                pts = pix[k]
+            else:  # corners in front plus the near-plane crossings of the box edges
+                a, b = pc[k, _BOX_EDGES[:, 0]], pc[k, _BOX_EDGES[:, 1]]
+                za, zb = a[:, 2], b[:, 2]
+                cross = (za > NEAR_M) != (zb > NEAR_M)
+                t = (NEAR_M - za[cross]) / (zb[cross] - za[cross])
+                poly = np.concatenate([pc[k][pc[k, :, 2] > NEAR_M], a[cross] + t[:, None] * (b[cross] - a[cross])])
                 p = np.round((poly @ self._K.T)[:, :2] / poly[:, 2:3] * _SCALE)
                 if not np.all(np.abs(p) < 2**30):
+                    out.append(None)
                     continue
                 pts = p.astype(np.int32)
-            if shade:
-                rgb, flat = colours[q]
-                f = 1.0 if flat else float(light[q])
-                colour = (rgb[0] * f, rgb[1] * f, rgb[2] * f)
-            else:
-                colour = colours[q]
-            cv2.fillConvexPoly(img, pts, colour, cv2.LINE_8, _SHIFT)
+            out.append(cv2.convexHull(pts).reshape(-1, 2))
+        return out
 
     # ------------------------------------------------------------------ public
     def render(self, scene: Scene, jitter: Jitter | None = None, rng: np.random.Generator | None = None) -> np.ndarray:
         """RGB uint8 H×W×3 image of ``scene`` (``jitter`` applied with noise from ``rng``)."""
         img = self._background.copy()
-        self._ground(scene, img.reshape(-1, 3))
-        self._draw(scene, img, ids=False)
+        self._ground(scene, img)
+        self._draw_colour(scene, img)
         if jitter is not None:
             img = jitter.apply(img, rng if rng is not None else np.random.default_rng(0))
         return img
@@ -408,16 +574,46 @@ class Renderer:
         """H×W uint16 id buffer of the vehicles' labelled 3D boxes (``k + 1``), rails
         (:data:`ID_RAIL`) and nothing (0), with the painter's order of :meth:`render`."""
         ids = np.zeros((self.camera.height, self.camera.width), np.uint16)
-        self._draw(scene, ids, ids=True)
+        centre, rot = self.camera_pose(scene)
+        rails = self._rail_quads(scene)
+        n_r = len(rails)
+        hulls = self.box_hulls(scene)
+        if n_r:
+            rail_pc = (rails - centre) @ rot.T
+            rail_pix, rail_front, rail_draw = self._to_pixels(rail_pc)
+        order = self._order(scene, centre, rails.mean(axis=1) if n_r else np.zeros((0, 3)))
+        for i in order.tolist():  # one rail segment or one vehicle silhouette per iteration
+            if i >= n_r:
+                hull = hulls[i - n_r]
+                if hull is not None:
+                    cv2.fillConvexPoly(ids, hull, i - n_r + 1, cv2.LINE_8, _SHIFT)
+            elif rail_draw[i]:
+                p = rail_pix[i] if rail_front[i] else self._clipped(rail_pc[i])
+                if p is not None:
+                    cv2.fillConvexPoly(ids, p, ID_RAIL, cv2.LINE_8, _SHIFT)
         return ids
 
     def render_box_alone(self, scene: Scene, k: int) -> np.ndarray:
         """H×W bool mask of vehicle ``k``'s labelled box as if nothing occluded it."""
         mask = np.zeros((self.camera.height, self.camera.width), np.uint8)
-        centre, rot = self.camera_pose(scene)
-        quads = self._vehicle_quads(scene, boxes=True)[k][0]
-        self._fill(mask, quads, rot, centre, [1] * len(quads), cull=True, shade=False)
+        hull = self.box_hulls(scene)[k]
+        if hull is not None:
+            cv2.fillConvexPoly(mask, hull, 1, cv2.LINE_8, _SHIFT)
         return mask.astype(bool)
+
+    def hull_window(self, hull: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """``(mask, x0, y0)``: the silhouette ``hull`` (from :meth:`box_hulls`) rasterised into
+        its own bounding window of the image (bool, pixel ``(x0, y0)`` at its top left); the
+        same pixels as :meth:`render_box_alone`, which fills the whole image."""
+        w, h = self.camera.width, self.camera.height
+        lo, hi = hull.min(axis=0) >> _SHIFT, (hull.max(axis=0) >> _SHIFT) + 2
+        x0, y0 = int(np.clip(lo[0] - 1, 0, w)), int(np.clip(lo[1] - 1, 0, h))
+        x1, y1 = int(np.clip(hi[0], 0, w)), int(np.clip(hi[1], 0, h))
+        mask = np.zeros((max(y1 - y0, 0), max(x1 - x0, 0)), np.uint8)
+        if mask.size:
+            shift = np.array([x0, y0], np.int32) << _SHIFT
+            cv2.fillConvexPoly(mask, hull - shift, 1, cv2.LINE_8, _SHIFT)
+        return mask.astype(bool), x0, y0
 
 
 def _clip_near(poly: np.ndarray) -> np.ndarray:
