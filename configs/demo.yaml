@@ -6,6 +6,6 @@ workers: 2
 near_config: near_small.yaml   # relative to this file's folder
 far_config: far_small.yaml
 train_iterations: 300          # overrides the configs' iterations for the demo
-train_max_minutes: 3.0         # per net
+train_max_minutes: 2.5         # per net
 dpm_config: dpm_demo.yaml
 drive_km: 1.0

@@ -112,7 +112,7 @@ def parse_label_line(line: str, path: str | Path | None = None, lineno: int | No
     if typ != "DontCare":
         if x2 < x1 or y2 < y1:
             raise BadInput(path, f"2D box has x2 < x1 or y2 < y1 ({x1}, {y1}, {x2}, {y2})", lineno)
-        if min(h, w, l) < 0:
+        if min(h, w, l) < 0 and not (h == w == l == -1):  # -1 -1 -1: a 2D-only result, as KITTI writes
             raise BadInput(path, f"negative dimensions h={h} w={w} l={l}", lineno)
     score = nums[14] if len(nums) == 15 else None
     return Object3D(typ, trunc, int(round(occ)), alpha, (x1, y1, x2, y2), h, w, l, x, y, z, ry, score)

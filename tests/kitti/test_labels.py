@@ -56,3 +56,14 @@ def test_crlf_and_blank_lines(tmp_path):
     p = tmp_path / "x.txt"
     p.write_bytes(b"Car 0.00 0 -1.58 587.01 173.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59\r\n\r\n")
     assert len(read_labels(p)) == 1
+
+
+def test_2d_only_results_with_minus_one_dimensions(tmp_path):
+    # KITTI's 2D detection results carry -1 for the 3D fields and -1000 for the location
+    p = tmp_path / "000001.txt"
+    p.write_text("Car -1 -1 -10 387.63 181.54 423.81 203.12 -1 -1 -1 -1000 -1000 -1000 -10 0.93\n")
+    (o,) = read_results(p)
+    assert o.bbox == (387.63, 181.54, 423.81, 203.12) and o.score == pytest.approx(0.93)
+    p.write_text("Car -1 -1 -10 387.63 181.54 423.81 203.12 -1 2 -1 -1000 -1000 -1000 -10 0.93\n")
+    with pytest.raises(BadInput, match="negative dimensions"):
+        read_results(p)
