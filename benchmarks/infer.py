@@ -35,6 +35,8 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=20)
     ap.add_argument("--device", default="cpu")
+    ap.add_argument("--width", type=float, default=1.0, help="channel multiplier of the small net")
+    ap.add_argument("--input-scale", type=float, default=1.0, help="input resize inside the nets")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     dev = torch.device(args.device)
@@ -43,8 +45,8 @@ def main() -> None:
     print("|---|---|---|---|")
     for kind in args.models:
         torch.manual_seed(0)
-        near = build_model(ModelSpec(kind=kind)).to(dev).eval()
-        far = build_model(ModelSpec(kind=kind)).to(dev).eval()
+        near = build_model(ModelSpec(kind=kind, width=args.width, input_scale=args.input_scale)).to(dev).eval()
+        far = build_model(ModelSpec(kind=kind, width=args.width, input_scale=args.input_scale)).to(dev).eval()
         rates = []
         for batch in (1, 32):
             x_near = torch.randint(0, 256, (batch, 3, 150, 497), dtype=torch.uint8, device=dev)
@@ -58,7 +60,7 @@ def main() -> None:
 
             reps = args.repeats if batch == 1 else max(2, args.repeats // 8)
             rates.append(batch / _time(step, reps))
-        model = build_model(ModelSpec(kind=kind)).to(dev).train()
+        model = build_model(ModelSpec(kind=kind, width=args.width, input_scale=args.input_scale)).to(dev).train()
         opt = torch.optim.SGD(model.parameters(), lr=1e-3, momentum=0.9)
         x = torch.randint(0, 256, (32, 3, 150, 497), dtype=torch.uint8, device=dev)
         y = torch.rand(32, 6, device=dev)
@@ -69,7 +71,7 @@ def main() -> None:
             opt.step()
 
         train_rate = 32 / _time(train_step, max(2, args.repeats // 8), warmup=1)
-        print(f"| {kind} | {rates[0]:.1f} | {rates[1]:.1f} | {train_rate:.1f} |")
+        print(f"| {kind} (width {args.width:g}, input_scale {args.input_scale:g}) | {rates[0]:.1f} | {rates[1]:.1f} | {train_rate:.1f} |")
 
 
 if __name__ == "__main__":
