@@ -151,6 +151,7 @@ _ROLE_TABLE = np.array([(0, 0, 0)] + [_ROLE_RGB[r] for r in (WINDOW, WHEEL, TAIL
 _TEMPLATE_NORMALS = np.cross(_TEMPLATE_QUADS[:, :, 1] - _TEMPLATE_QUADS[:, :, 0],
                              _TEMPLATE_QUADS[:, :, 3] - _TEMPLATE_QUADS[:, :, 0])
 _TEMPLATE_CENTROIDS = _TEMPLATE_QUADS.mean(axis=2)
+_TEMPLATE_FLAT = np.isin(_TEMPLATE_ROLES, _UNSHADED)  # tail and head lights: unshaded
 
 
 def _min4(a: np.ndarray) -> np.ndarray:
@@ -219,6 +220,23 @@ def ground_atlas(road) -> tuple[np.ndarray, float]:
         _ATLASES.pop(next(iter(_ATLASES)))
     _ATLASES[key] = (atlas, float(d0))
     return atlas, float(d0)
+
+
+_REF_STEP_M = 2.0
+_REF_TABLES: dict = {}
+
+
+def _reference_table(road) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(s, xy, heading)`` of ``road``'s reference line every :data:`_REF_STEP_M` m from
+    100 m before its start to 600 m past its end (world frame, m / rad); cached per road."""
+    hit = _REF_TABLES.get(road)
+    if hit is None:
+        grid = np.arange(-100.0, road.length + 600.0, _REF_STEP_M)
+        hit = (grid, road.frenet_to_world(grid, 0.0), road.heading(grid))
+        if len(_REF_TABLES) >= _ATLAS_CACHE:
+            _REF_TABLES.pop(next(iter(_REF_TABLES)))
+        _REF_TABLES[road] = hit
+    return hit
 
 
 @lru_cache(maxsize=4)
@@ -311,8 +329,6 @@ class Renderer:
             self._lat = np.where(ground, lat.reshape(h, w), camera.left).astype(np.float32)
             fog_px = fog * np.clip(np.where(ground, dist.reshape(h, w), 0.0) / self.max_distance, 0, 1) ** 2
             self._mask = ground.astype(np.uint8)
-        self._w_haze = fog_px.astype(np.float32)
-        self._w_ground = (1.0 - fog_px).astype(np.float32)
         # background: sky gradient above the horizon, haze below it (far ground)
         zenith = np.array([70, 120, 200], np.float32)
         horizon = np.array([205, 215, 228], np.float32)
@@ -321,8 +337,9 @@ class Renderer:
         bg = horizon * (1 - up) + zenith * up
         bg[(rays[:, 2] < 0) & ~ground.ravel()] = self.haze
         self._background = np.clip(bg + 0.5, 0, 255).astype(np.uint8).reshape(h, w, 3)
-        self._haze_img = np.empty(self._lat.shape + (3,), np.uint8)
-        self._haze_img[:] = np.clip(self.haze + 0.5, 0, 255).astype(np.uint8)
+        # haze as uint8 images: ground · (1 − f) = ground · keep / 255, plus haze · f
+        self._keep = np.repeat(np.rint(255.0 * (1.0 - fog_px))[..., None], 3, axis=2).astype(np.uint8)
+        self._haze_add = np.clip(np.rint(fog_px[..., None] * self.haze), 0, 255).astype(np.uint8)
         self._K = camera.K
 
     # ------------------------------------------------------------------ geometry
@@ -350,18 +367,21 @@ class Renderer:
         The reference line is tabulated every 2 m ahead of the host in the host-local frame and
         interpolated at each ground row's (or pixel's) forward distance; the foot point is
         first-order. ``(s, d)`` become atlas coordinates and one ``cv2.remap`` (nearest) looks
-        the colours up; the haze is one ``cv2.blendLinear`` with precomputed weights."""
+        the colours up; the haze is a multiply and an add with precomputed uint8 images."""
         road = scene.road
         atlas, d0 = ground_atlas(road)
         x, y, yaw = scene.host_pose
         c, s = np.cos(yaw), np.sin(yaw)
         s_host = scene.host_frenet_s()
-        table_s = np.arange(s_host - 30.0, s_host + self.max_distance * 1.3 + 30.0, 2.0)
-        ref = road.frenet_to_world(table_s, 0.0)
-        dx, dy = ref[:, 0] - x, ref[:, 1] - y
+        grid_s, grid_xy, grid_psi = _reference_table(road)
+        i0 = int(np.clip(np.floor((s_host - 30.0 - grid_s[0]) / _REF_STEP_M), 0, len(grid_s) - 2))
+        i1 = int(np.clip(np.ceil((s_host + self.max_distance * 1.3 + 30.0 - grid_s[0]) / _REF_STEP_M), i0 + 2,
+                         len(grid_s)))
+        table_s = grid_s[i0:i1]
+        dx, dy = grid_xy[i0:i1, 0] - x, grid_xy[i0:i1, 1] - y
         tx = c * dx + s * dy  # reference line in the host-local frame
         ty = -s * dx + c * dy
-        tpsi = road.heading(table_s) - yaw
+        tpsi = grid_psi[i0:i1] - yaw
         inc = np.flatnonzero(np.diff(tx) <= 0)
         if len(inc):  # keep the part where forward distance grows along s
             stop = inc[0] + 1
@@ -373,8 +393,11 @@ class Renderer:
         if self._rows:  # per-row values broadcast along the row
             s_a, y_r, psi = s_a[:, None], y_r[:, None], psi[:, None]
         delta = self._lat - y_r.astype(np.float32)
-        # first-order foot point: s = s_a + δ sin ψ, d = δ cos ψ, in atlas cells (−½: round → floor)
-        map_s = delta * (np.sin(psi) / TEXEL_M).astype(np.float32) + (s_a / TEXEL_M - 0.5).astype(np.float32)
+        # first-order foot point: s = s_a + δ sin ψ, d = δ cos ψ, in atlas cells; −½ makes the
+        # nearest-cell rounding of cv2.remap a floor; s wraps over the atlas's period
+        n_s = atlas.shape[0]
+        map_s = delta * (np.sin(psi) / TEXEL_M).astype(np.float32) + (s_a / TEXEL_M).astype(np.float32)
+        map_s -= np.floor(map_s * np.float32(1.0 / n_s)) * np.float32(n_s) + np.float32(0.5)
         map_d = delta * (np.cos(psi) / ATLAS_RES_D_M).astype(np.float32) + np.float32(-d0 / ATLAS_RES_D_M - 0.5)
         n_d = atlas.shape[1]
         period = np.float32(_TILE_M / ATLAS_RES_D_M)
@@ -387,12 +410,12 @@ class Renderer:
             m = map_d > n_d - 1.0
             x = map_d[m] - (n_d - period)
             map_d[m] = x - np.floor(x * (1.0 / period)) * period + (n_d - period)
-        col = cv2.remap(atlas, map_d, map_s, cv2.INTER_NEAREST, borderMode=cv2.BORDER_WRAP)
+        col = cv2.remap(atlas, map_d, map_s, cv2.INTER_NEAREST, borderMode=cv2.BORDER_REPLICATE)
+        col = cv2.multiply(col, self._keep, scale=1.0 / 255.0)
         if self._rows:
-            cv2.blendLinear(col, self._haze_img, self._w_ground, self._w_haze, dst=img[self._row0:])
+            cv2.add(col, self._haze_add, dst=img[self._row0:])
         else:
-            out = cv2.blendLinear(col, self._haze_img, self._w_ground, self._w_haze)
-            cv2.copyTo(out, self._mask, img)
+            cv2.copyTo(cv2.add(col, self._haze_add), self._mask, img)
 
     # ------------------------------------------------------------------ objects
     def _rail_quads(self, scene: Scene) -> np.ndarray:
@@ -401,10 +424,14 @@ class Renderer:
         if road.roadside != "guardrail":
             return np.zeros((0, 4, 3))
         s0 = np.floor(scene.host_frenet_s() / RAIL_STEP_M) * RAIL_STEP_M
-        ss = np.arange(s0 - 2 * RAIL_STEP_M, s0 + 160.0, RAIL_STEP_M)
+        grid_s, grid_xy, grid_psi = _reference_table(road)  # every 2 m: each rail post is a grid point
+        step = int(round(RAIL_STEP_M / _REF_STEP_M))
+        i0 = int(round((s0 - 2 * RAIL_STEP_M - grid_s[0]) / _REF_STEP_M))
+        idx = np.clip(i0 + step * np.arange(int(round((160.0 + 2 * RAIL_STEP_M) / RAIL_STEP_M))), 0, len(grid_s) - 1)
+        left = np.column_stack([-np.sin(grid_psi[idx]), np.cos(grid_psi[idx])])  # unit normal, + d
         out = []
         for d in (-road.shoulder_width - 0.6, road.width + road.shoulder_width + 0.6):  # two sides
-            p = road.frenet_to_world(ss, d)
+            p = grid_xy[idx] + d * left
             a, b = p[:-1], p[1:]
             z0 = np.full(len(a), RAIL_Z[0])
             z1 = np.full(len(a), RAIL_Z[1])
@@ -494,7 +521,7 @@ class Renderer:
             norm = np.sqrt(nwx[k, q] ** 2 + nwy[k, q] ** 2 + nz[k, q] ** 2) + 1e-12
             sun = (nwx[k, q] * _SUN[0] + nwy[k, q] * _SUN[1] + nz[k, q] * _SUN[2]) / norm
             roles = _TEMPLATE_ROLES[q]
-            light = np.where(np.isin(roles, _UNSHADED), 1.0, 0.45 + 0.55 * np.clip(sun, 0.0, 1.0))
+            light = np.where(_TEMPLATE_FLAT[q], 1.0, 0.45 + 0.55 * np.clip(sun, 0.0, 1.0))
             rgb = np.where((roles == BODY)[:, None], veh.colour[k].astype(np.float64), _ROLE_TABLE[roles])
             local = _TEMPLATE_QUADS[shape[k], q] * veh.lwh[k][:, None, :]  # P×4×3
             ck, sk = c[k], s[k]
