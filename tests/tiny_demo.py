@@ -15,7 +15,7 @@ import pandas as pd
 from kitti_affordance.eval.compare import compare
 from kitti_affordance.eval.score import score_files
 
-KITTI_SAMPLE = Path(__file__).resolve().parents[1] / "data" / "kitti_sample"
+KITTI_SAMPLE = Path(__file__).resolve().parent / "data" / "kitti_sample"
 
 # prepare_kitti's frame_targets.csv for the bundled frames (only 000002 has a counted car)
 TARGETS_CSV = """frame_id,zone,present,x,y,fully_visible,cls,truncated,occluded,num_lidar_points
@@ -90,3 +90,32 @@ def make_tiny_demo(out: Path) -> Path:
     pd.DataFrame({"t_s": t, "speed_kmh": 60 + t, "center_offset_m": 0.1 * np.sin(t),
                   "gap_m": 30 - t}).to_csv(out / "drive_gt_trace.csv", index=False)
     return out
+
+
+def save_affordance_checkpoint(path: Path, task: str = "affordance", seed: int = 0) -> Path:
+    """An untrained small affordance (or reflex) net saved in ``train``'s checkpoint format."""
+    import torch
+
+    from kitti_affordance.models.affordance import AffordanceSpec, build_affordance_net, spec_dict
+    from kitti_affordance.train import CHECKPOINT_FORMAT
+
+    spec = AffordanceSpec(task=task, model="small", width=0.34)
+    torch.manual_seed(seed)
+    net = build_affordance_net(spec)
+    torch.save({"format": CHECKPOINT_FORMAT, "kind": task, "model": net.state_dict(),
+                "model_spec": spec_dict(spec)}, path)
+    return path
+
+
+def write_test_video(path: Path, n: int = 30, size: tuple[int, int] = (160, 120), fps: float = 10.0) -> Path:
+    """An mp4v video of ``n`` frames (a white bar moving right) with OpenCV."""
+    import cv2
+
+    w, h = size
+    vw = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h))
+    for k in range(n):
+        f = np.zeros((h, w, 3), np.uint8)
+        f[:, (k * 5) % w:(k * 5) % w + 10] = 255
+        vw.write(f)
+    vw.release()
+    return path

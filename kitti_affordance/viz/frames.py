@@ -3,7 +3,7 @@
 Colours (RGB): ground truth black, the ConvNet's estimates green, the detector's boxes and
 their ground projections red. On the camera image (image_2 pixels): ground-truth 2D boxes,
 detector boxes, and each host-frame estimate ``(x, y)`` (m) drawn where that ground point
-projects (a filled dot for the ConvNet, a cross for a detector projection). The bird's-eye
+projects (a filled dot for the ConvNet), a cross at each detector box's lower-edge centre. The bird's-eye
 view: host frame, ``x`` ∈ [−12, 12] m across, ``y`` ∈ [0, 56] m up the panel; LiDAR points
 grey (brighter = higher), true box footprints black, estimates as on the image, zone borders
 (x = ±1.6 m) dashed.
@@ -57,15 +57,16 @@ def _ok(p: np.ndarray) -> bool:
 
 def draw_image(image: np.ndarray, calib: Calibration, ov: FrameOverlay) -> np.ndarray:
     """Copy of ``image`` (RGB, image_2) with true boxes (black), detector boxes (red) and the
-    estimates' ground points (ConvNet green dots, detector projections red crosses)."""
+    ConvNet's ground points (green dots); red crosses mark the detector boxes' lower-edge centres,
+    the pixels that the baseline projects onto its ground plane."""
     img = np.ascontiguousarray(image.copy())
     t = max(1, round(img.shape[0] / 190))
     for boxes, col in ((ov.gt_boxes, BLACK), (ov.det_boxes, RED)):
         for b in np.asarray(boxes, float).reshape(-1, 4):
             if _ok(b):
                 cv2.rectangle(img, (int(b[0]), int(b[1])), (int(b[2]), int(b[3])), col, t)
-    for uv in _host_to_image(ov.det_xy, calib):
-        if _ok(uv):
+    for uv in np.column_stack([(ov.det_boxes[:, 0] + ov.det_boxes[:, 2]) / 2, ov.det_boxes[:, 3]]):
+        if _ok(uv):  # the lower-edge centre: the pixel that the baseline projects to the ground
             cv2.drawMarker(img, (int(uv[0]), int(uv[1])), RED, cv2.MARKER_CROSS, 6 * t, t)
     for uv in _host_to_image(ov.convnet_xy, calib):
         if _ok(uv):
