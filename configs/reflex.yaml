@@ -6,7 +6,8 @@ optimizer: adam
 lr: 0.001
 lr_schedule: cosine
 batch_size: 64
-iterations: 3000
-val_every: 500
+iterations: 600         # a few minutes of CPU
+val_every: 200
+max_minutes: 5.0
 workers: 0
 device: auto

@@ -33,6 +33,7 @@ class ControllerConfig:
     dt: float = 0.1
     v_max_kmh: float = 72.0
     steer_gain: float = 1.0  # C of steerCmd = C·(angle − dist_center/road_width)
+    max_center_term: float = 0.08  # |dist_center/road_width| saturates here (rad): bounded approach heading
     max_steer_rad: float = 0.5
     max_lat_accel: float = 3.0  # steering clipped so that v²·δ/L stays below this (m/s²)
     wheelbase_m: float = 2.7  # only for the two lateral-acceleration limits
@@ -46,9 +47,14 @@ class ControllerConfig:
     overtake_timer_s: float = 4.0  # wait after last seeing a close car in the target lane
     lane_change_cooldown_s: float = 5.0  # wait after the previous lane change
     lane_change_done_m: float = 0.4  # lane change ends within this of the new centre line
+    abort_gap_m: float = 10.0  # a car this close ahead in the objective lane before crossing: abort
     speed_gain: float = 1.0  # (1/s): acceleration asked = gain·(v_desired − v)
     max_accel: float = 2.5  # throttle 1 gives this (m/s²); must match the vehicle
     max_decel: float = 8.0  # brake 1 gives this (m/s²); must match the vehicle
+    comfort_decel: float = 3.0  # braking limit (m/s²) unless it is an emergency
+    comfort_jerk: float = 3.0  # rate limit (m/s³) of the acceleration command
+    emergency_speed_error: float = 4.0  # v − v_desired above this (m/s): emergency braking
+    emergency_jerk: float = 25.0  # rate limit (m/s³) while braking in an emergency
 
 
 @dataclass(frozen=True)
@@ -91,6 +97,8 @@ class Controller:
         self.lane_width = 3.6
         self.lane_changes_started = 0
         self.slowing = False
+        self.aborted = 0  # lane changes given up because the objective lane filled up
+        self.acc_cmd = 0.0  # the smoothed acceleration command (m/s²)
         self._steers: deque[float] = deque(maxlen=max(1, round(cfg.steer_history_s / cfg.dt)))
 
     # ------------------------------------------------------------------ geometry from indicators
@@ -187,6 +195,11 @@ class Controller:
             else:
                 self.slowing = True
 
+        if self.mode != KEEP and not self.crossed and self._objective_gap(ind, act) < cfg.abort_gap_m:
+            self.mode = KEEP  # a car moved into the objective lane (or was beside): back to the lane
+            self.last_change_t = self.t
+            self.aborted += 1
+
         x_c = self._target_offset(ind, act)
         if self.mode != KEEP and self.crossed and in_lane and x_c is not None \
                 and abs(x_c) < cfg.lane_change_done_m:
@@ -194,7 +207,8 @@ class Controller:
             self.last_change_t = self.t
         angle = g("angle")
         w = max(self.lane_width, 1.0)
-        steer = cfg.steer_gain * (angle - (0.0 if x_c is None else x_c) / w)
+        centre = 0.0 if x_c is None else float(np.clip(x_c / w, -cfg.max_center_term, cfg.max_center_term))
+        steer = cfg.steer_gain * (angle - centre)
         v = max(float(speed), 0.0)
         lim = min(cfg.max_steer_rad, cfg.max_lat_accel * cfg.wheelbase_m / max(v, 1.0) ** 2)
         steer = float(np.clip(steer, -lim, lim))
@@ -208,7 +222,28 @@ class Controller:
         lead = self._lead_gap(ind, act)
         if lead < DIST_CAP:
             v_des = min(v_des, ov_speed(lead, v_max, cfg.ov_c, cfg.ov_d))
-        acc = cfg.speed_gain * (v_des - v)
+        acc = self._smooth_accel(cfg.speed_gain * (v_des - v), v - v_des > cfg.emergency_speed_error)
         throttle = float(np.clip(acc / cfg.max_accel, 0.0, 1.0))
         brake = float(np.clip(-acc / cfg.max_decel, 0.0, 1.0))
         return Command(steer=steer, throttle=throttle, brake=brake)
+
+    def _smooth_accel(self, acc_des: float, emergency: bool) -> float:
+        """The acceleration command (m/s²): ``acc_des`` clipped to the comfortable braking and
+        reached at a limited rate (jerk), as a car's drive-by-wire would; an emergency (speed
+        far above the desired one) brakes up to ``max_decel`` at the faster ``emergency_jerk``."""
+        cfg = self.config
+        lo = -cfg.max_decel if emergency else -cfg.comfort_decel
+        target = float(np.clip(acc_des, lo, cfg.max_accel))
+        rate = (cfg.emergency_jerk if emergency and target < self.acc_cmd else cfg.comfort_jerk) * cfg.dt
+        self.acc_cmd += float(np.clip(target - self.acc_cmd, -rate, rate))
+        return self.acc_cmd
+
+    def _objective_gap(self, ind: np.ndarray, act: np.ndarray) -> float:
+        """Gap (m) to the nearest car ahead in the lane being changed to (cap when unseen)."""
+        if act[INDEX["toMarking_ML"]] and act[INDEX["toMarking_MR"]]:
+            name = "dist_LL" if self.mode == LEFT else "dist_RR"
+        elif act[INDEX["toMarking_M"]]:  # over the marking, not crossed: the lane beyond it
+            name = "dist_L" if self.mode == LEFT else "dist_R"
+        else:
+            return DIST_CAP
+        return float(ind[INDEX[name]]) if act[INDEX[name]] else DIST_CAP

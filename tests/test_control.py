@@ -39,8 +39,10 @@ def test_ov_model_hand_values():
 
 def test_steering_sign_and_gain():
     c = Controller(ControllerConfig())
-    cmd = c.step(in_lane(offset_left=0.5), speed=5.0)
-    assert cmd.steer == pytest.approx(-0.5 / 3.6, abs=1e-9)  # C·(0 − 0.5/3.6): steer right
+    cmd = c.step(in_lane(offset_left=0.2), speed=5.0)
+    assert cmd.steer == pytest.approx(-0.2 / 3.6, abs=1e-9)  # C·(0 − 0.2/3.6): steer right
+    # far off the centre line the offset term saturates at 0.08 rad (bounded approach heading)
+    assert Controller().step(in_lane(offset_left=0.5), 5.0).steer == pytest.approx(-0.08, abs=1e-9)
     ind = in_lane()
     ind[INDEX["angle"]] = 0.05  # road turns left of the host's heading
     assert Controller().step(ind, 5.0).steer == pytest.approx(0.05, abs=1e-9)
@@ -56,8 +58,32 @@ def test_lane_change_left_first_then_right_then_slow_down():
     c = Controller()
     cmd = c.step(in_lane(mm=12.0, ll=30.0, rr=30.0), 20.0)  # both adjacent lanes busy
     assert c.mode == "keep" and c.slowing
-    # OV speed at 12 m: 20·(1 − e^(−0.9+0.3)) = 9.02 m/s → brake (20 − 9.02)/8 = 1 (clipped)
-    assert cmd.brake == pytest.approx(1.0) and cmd.throttle == 0.0
+    # OV speed at 12 m: 20·(1 − e^(−0.9+0.3)) = 9.02 m/s, 10.98 m/s too fast (> 4): emergency,
+    # braking −8 m/s² reached at 25 m/s³: −2.5, −5, −7.5, −8 m/s² → brake 0.3125, 0.625, 0.9375, 1
+    brakes = [cmd.brake] + [c.step(in_lane(mm=12.0, ll=30.0, rr=30.0), 20.0).brake for _ in range(3)]
+    assert brakes == pytest.approx([0.3125, 0.625, 0.9375, 1.0]) and cmd.throttle == 0.0
+
+
+def test_comfortable_braking_is_rate_and_magnitude_limited():
+    c = Controller()
+    # car 40 m ahead at 20 m/s: OV 20·(1 − e^(−2.7)) = 18.6559 m/s, asks −1.3441 m/s²; jerk 3 m/s³
+    # → −0.3, −0.6, −0.9, −1.2, −1.3441 m/s² (brake = a/8)
+    brakes = [c.step(in_lane(mm=40.0, ll=30.0, rr=30.0), 20.0).brake for _ in range(6)]
+    assert brakes == pytest.approx([0.0375, 0.075, 0.1125, 0.15, 0.16801, 0.16801], abs=1e-5)
+    # 3.5 m/s too fast, no car: not an emergency, so braking stops at the comfortable 3 m/s²
+    c = Controller()
+    brakes = [c.step(in_lane(), 23.5).brake for _ in range(15)]
+    assert brakes[0] == pytest.approx(0.3 / 8) and brakes[-1] == pytest.approx(3.0 / 8)
+
+
+def test_lane_change_aborted_when_a_car_enters_the_objective_lane():
+    c = Controller()
+    c.step(in_lane(mm=25.0), 20.0)
+    assert c.mode == "left"
+    c.step(in_lane(mm=25.0, ll=5.0), 20.0)  # a car merged into the left lane 5 m ahead
+    assert c.mode == "keep" and c.aborted == 1
+    # and the steering goes back to the own lane centre (host on it: angle 0, offset 0)
+    assert c.step(in_lane(mm=25.0, ll=5.0), 20.0).steer == pytest.approx(0.0, abs=1e-12)
 
 
 def test_overtake_timer_blocks_then_allows():

@@ -14,6 +14,8 @@ that favours the right lane).
 
 A vehicle *occupies* every lane that its lateral extent overlaps by more than ``occupy_m``
 (and the lane of its centre), so a car half-way through a lane change is followed in both.
+The host also occupies the lane where its lateral motion takes it within ``host_signal_s``
+(its turn signal): cars do not merge beside or in front of a host that is moving over.
 """
 
 from __future__ import annotations
@@ -49,6 +51,7 @@ class TrafficParams:
     occupy_m: float = 0.3
     spawn_gap: float = 25.0
     pass_host: bool = False  # False: cars behind the host never overtake it (see docs/driving.md)
+    host_signal_s: float = 2.0  # the host also occupies the lane its centre reaches in this time
 
 
 def idm_accel(v: np.ndarray, v0: np.ndarray, gap: np.ndarray, v_lead: np.ndarray,
@@ -199,6 +202,9 @@ class Traffic:
         p = self.params
         s, d, v, v0, L, Wd = self._all(host)
         occ = self._occupancy(d, Wd)
+        st = host[0]  # the host "signals" a lane change: its lateral motion ahead of time
+        d_ahead = st.d + st.v * np.sin(st.theta) * p.host_signal_s
+        occ[n] |= self._occupancy(np.array([d_ahead]), Wd[n:])[0]
         idx = np.arange(n)
         lead, g, _, _ = self._leaders(s, L, occ[:n], occ, s[:n], L[:n], idx)
         if not p.pass_host:  # the paper's premise "the host is faster than the traffic"

@@ -85,3 +85,18 @@ def test_density_knob_cars_per_km_per_lane(density):
         s = np.sort(t.s[t.lane == lane])
         assert np.all(np.diff(s) >= 10.0)
     assert np.all(np.abs(t.s[t.lane == 0] - 1000.0) > 25.0)  # host's own lane kept clear
+
+
+@pytest.mark.parametrize("host_theta, changes", [(0.0, True), (-0.1, False)])
+def test_no_merge_into_the_lane_the_host_is_moving_into(host_theta, changes):
+    road = Road(3, 3.6, (Section(10000.0, 0.0),))
+    # car 1 crawls behind slow car 0 in lane 0 and wants lane 1; the host drives in lane 2
+    # just behind it (its front 0.75 m behind car 1's rear). Heading 0.1 rad right at 10 m/s,
+    # its centre reaches 9.0 − 10·sin(0.1)·2 s = 7.0 m (lane 1) within the 2 s signal time: lane 1
+    # would then have the host as new follower 0.75 m behind (< 1 m, unsafe), so car 1 stays.
+    t = _traffic(road, s=[60.0, 30.0], d=[1.8, 1.8], v=[8.0, 8.0], v_des=[8.0, 25.0])
+    t.next_decision = np.array([1e9, 0.5])
+    host = (HostState(s=25.0, d=9.0, theta=host_theta, v=10.0), VehicleParams())
+    for _ in range(20):  # 1 s: the decision at 0.5 s
+        t.step(0.05, host)
+    assert (t.lane[1] == 1) == changes
