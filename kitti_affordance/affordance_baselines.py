@@ -347,3 +347,20 @@ def evaluate_affordance_convnet(checkpoint: str | Path, data: str | Path, names:
     print(format_header(names))
     print(format_row(method, mae))
     return {"method": method, "mae": mae, "n_test": int(len(te))}
+
+
+def write_subset_set(data: str | Path, out: str | Path, train_lanes: int = 2) -> dict[str, int]:
+    """A ``collect_driving`` folder ``out`` holding the ``train_lanes``-lane rows of ``data``'s
+    train split and its whole test split (the "ConvNet sub" training set); returns row counts."""
+    images, labels = _read_collected(Path(data))
+    split, lanes = labels["split"].to_numpy(), labels["n_lanes"].to_numpy()
+    rows = np.flatnonzero(((split == "train") & (lanes == train_lanes)) | (split == "test"))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "images.npy") as tmp, open(tmp, "wb") as fh:
+        np.save(fh, np.asarray(images[rows]))
+    write_parquet(out / "labels.parquet", labels.iloc[rows].reset_index(drop=True))
+    counts = {"train": int((split[rows] == "train").sum()), "test": int((split[rows] == "test").sum())}
+    write_report(out, {"command": "write_subset_set", "read": {"data": str(data)},
+                       "did": {"train_lanes": train_lanes, **counts}, "skipped": [], "seconds": 0.0})
+    return counts
