@@ -3,9 +3,7 @@
 frames: 200                 # synthetic KITTI-layout frames (roads of 10 frames, split by road)
 seed: 0
 workers: 2
-near_config: near_small.yaml   # relative to this file's folder
-far_config: far_small.yaml
-train_iterations: 300          # overrides the configs' iterations for the demo
-train_max_minutes: 2.5         # per net
+near_config: near_demo.yaml    # relative to this file's folder
+far_config: far_demo.yaml
 dpm_config: dpm_demo.yaml
 drive_km: 1.0

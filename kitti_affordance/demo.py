@@ -38,10 +38,8 @@ class DemoConfig:
     frames: int = 200
     seed: int = 0
     workers: int = 2
-    near_config: str = "near_small.yaml"
-    far_config: str = "far_small.yaml"
-    train_iterations: int = 300
-    train_max_minutes: float = 2.5
+    near_config: str = "near_demo.yaml"
+    far_config: str = "far_demo.yaml"
     dpm_config: str = "dpm_demo.yaml"
     drive_km: float = 1.0
 
@@ -85,7 +83,7 @@ def run_demo(out: Path, cfg: DemoConfig, config_dir: Path = CONFIGS) -> dict[str
            prepare_kitti, synth, prepared, workers=cfg.workers)
     for rname, cfile in (("near", cfg.near_config), ("far", cfg.far_config)):
         _stage(f"train {rname}", timings, runs / rname / "best.pt", train_range, config_dir / cfile,
-               prepared, runs / rname, iterations=cfg.train_iterations, max_minutes=cfg.train_max_minutes)
+               prepared, runs / rname)
     _stage("evaluate ConvNet", timings, ev / "convnet" / "metrics.json", evaluate_convnet,
            prepared, runs / "near" / "best.pt", runs / "far" / "best.pt", ev / "convnet")
     _stage("train DPM-style detector", timings, runs / "dpm" / "model.npz", train_dpm,
