@@ -8,6 +8,7 @@ Modes (SPEC §5):
   evaluate --compare M1 M2 ... [--out E]                       a table of metrics.json files
   evaluate --affordance-baseline gist-whole|gist-half|lane --data D [--out E]
            [--affordance-config Y]                             Table 1 / Table 3 rows
+  evaluate --affordance C --data D [--split test] [--out E]   Table 1 row of an affordance ConvNet
 Each mode prints the Table 4 row(s) on stdout and writes ``report.json`` beside its outputs.
 """
 
@@ -53,6 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "traffic-free 640x480 lane set in --data (rendered there when absent)")
     g.add_argument("--affordance-config", type=Path,
                    help="baseline config YAML (default configs/gist.yaml or configs/lane_baseline.yaml)")
+    g.add_argument("--affordance", type=Path, metavar="CHECKPOINT",
+                   help="affordance ConvNet checkpoint: its Table 1 row (per-indicator MAE) on the --split "
+                        "of --data (a collect_driving folder)")
     g = ap.add_argument_group("compare methods")
     g.add_argument("--compare", nargs="+", type=Path, metavar="METRICS", help="metrics.json files or their folders")
     return ap
@@ -72,6 +76,10 @@ def _mode(ap: argparse.ArgumentParser, args: argparse.Namespace) -> str:
         modes.append("affordance-baseline")
         if args.data is None:
             ap.error("--affordance-baseline needs --data")
+    if args.affordance is not None:
+        modes.append("affordance")
+        if args.data is None:
+            ap.error("--affordance needs --data (a collect_driving folder)")
     if len(modes) != 1:
         ap.error("choose one mode: --targets/--predictions, --near/--far, --baseline or --compare")
     mode = modes[0]
@@ -136,6 +144,12 @@ def main(argv: list[str] | None = None) -> int:
             from kitti_affordance.affordance_baselines import evaluate_affordance_baseline
 
             evaluate_affordance_baseline(args.affordance_baseline, args.data, args.out, args.affordance_config)
+            return 0
+        if mode == "affordance":
+            from kitti_affordance.evaluate_affordance import evaluate_affordance
+
+            evaluate_affordance(args.affordance, args.data, args.out, split=args.split,
+                                batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet")
             return 0
         from kitti_affordance.eval.compare import compare
 
