@@ -1,5 +1,7 @@
 """Closed-loop steps/s (run by hand): gt (no rendering), and render + affordance ConvNet
-inference (small and paper nets, untrained weights: the speed does not depend on them) on CPU.
+inference (small and paper nets, untrained weights: the speed does not depend on them) on CPU,
+batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; and the
+render alone.
 
     .venv/bin/python benchmarks/drive.py [--steps 300]
 """
@@ -20,17 +22,20 @@ from kitti_affordance.sim.traffic import TrafficParams
 from kitti_affordance.sim.world import World
 
 
-def run(steps: int, predictor: AffordancePredictor | None) -> float:
+def run(steps: int, predictor: AffordancePredictor | None, render_only: bool = False) -> float:
     rng = np.random.default_rng(0)
     world = World.random(rng, n_lanes=3, length=steps * 3.0 + 500, traffic=TrafficParams())
     ctrl = Controller()
-    renderer = Renderer(preset("torcs")) if predictor is not None else None
+    renderer = Renderer(preset("torcs")) if predictor is not None or render_only else None
     t0 = time.perf_counter()
     for _ in range(steps):
         if predictor is None:
+            if render_only:
+                renderer.render(world.scene())
             ind = world.indicators()
         else:
-            ind = predictor.predict(renderer.render(world.scene())[None])[0]
+            with torch.inference_mode():
+                ind = predictor.predict(renderer.render(world.scene())[None])[0]
         cmd = ctrl.step(ind, world.host.state.v)
         world.step(cmd.steer, cmd.throttle, cmd.brake)
     return steps / (time.perf_counter() - t0)
@@ -44,11 +49,16 @@ def main() -> None:
     print(f"torch threads: {torch.get_num_threads()}")
     r = run(args.steps, None)
     print(f"gt (no rendering): {r:.0f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    for model in ("small", "paper"):
-        spec = AffordanceSpec(task="affordance", model=model)
-        pred = AffordancePredictor(build_affordance_net(spec), spec)
-        r = run(max(50, args.steps // 3), pred)
-        print(f"render + {model} net: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+    r = run(max(50, args.steps // 3), None, render_only=True)
+    print(f"render only (+ gt indicators): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+    for model, width in (("small", 0.5), ("small", 1.0), ("paper", 1.0)):
+        spec = AffordanceSpec(task="affordance", model=model, width=width)
+        for fmt in ("contiguous", "channels_last"):
+            net = build_affordance_net(spec)
+            if fmt == "channels_last":
+                net = net.to(memory_format=torch.channels_last)
+            r = run(max(50, args.steps // 3), AffordancePredictor(net, spec))
+            print(f"render + {model} net (width {width}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
 
 if __name__ == "__main__":

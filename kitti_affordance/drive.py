@@ -91,16 +91,24 @@ class _Perception:
         """13 indicators (physical) for gt/convnet; a 1-vector steering angle (rad) for reflex."""
         if self.kind == "gt":
             return world.indicators()
-        return self.model.predict(image[None])[0]
+        import torch
+
+        with torch.inference_mode():  # batch 1, the rendered frame as a zero-copy view
+            return self.model.predict(image[None])[0]
 
 
-def drive(perception: str, checkpoint: Path | None, km: float, seed: int, out: Path,
-          video: Path | None = None, config: DriveConfig | None = None,
+def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.5, seed: int = 0,
+          out: Path | None = None, video: Path | None = None, config: DriveConfig | None = None,
           controller: ControllerConfig | None = None, progress: bool = True) -> dict[str, Any]:
     """Drive ``km`` km on a random road (``seed``) with ``perception``; write ``out`` (drive.json)
-    and ``report.json`` beside it (and ``video``); return the drive.json dict (SPEC §4)."""
+    and ``report.json`` beside it (and ``video``); return the drive.json dict (SPEC §4).
+
+    The README demo calls ``drive(perception="gt", checkpoint=None, km=0.5, seed=0, out=...)``:
+    with ground truth there is no rendering, so 0.5 km takes a few seconds."""
     t0 = time.time()
     cfg = config or DriveConfig()
+    if out is None:
+        raise BadInput(None, "drive needs out (the drive.json to write)")
     if perception not in PERCEPTIONS:
         raise BadInput(None, f"perception must be one of {', '.join(PERCEPTIONS)}, got {perception!r}")
     if not km > 0:
@@ -204,6 +212,7 @@ def drive(perception: str, checkpoint: Path | None, km: float, seed: int, out: P
         "traffic_cars": int(len(world.traffic.s)),
         "traffic_lane_changes": int(world.traffic.lane_changes),
         "controller_lane_changes_started": ctrl.lane_changes_started,
+        "controller_lane_changes_aborted": ctrl.aborted,
     }
     completed = dist >= target_m
     write_json(out, result)
