@@ -34,40 +34,54 @@ class LidarSpec:
 
 
 class Lidar:
-    """Casts a :class:`LidarSpec`'s rays into scenes; ray directions are precomputed."""
+    """Casts a :class:`LidarSpec`'s rays into scenes; ray directions and the ground hits
+    (which do not depend on the scene: the ground is the plane z = 0) are precomputed."""
 
     def __init__(self, spec: LidarSpec = LidarSpec()) -> None:
         self.spec = spec
-        elev = np.deg2rad(np.linspace(spec.elevation_max_deg, spec.elevation_min_deg, spec.n_beams))
+        self.elevation = np.deg2rad(np.linspace(spec.elevation_max_deg, spec.elevation_min_deg, spec.n_beams))
         n_az = int(round(360.0 / spec.azimuth_step_deg))
-        self.azimuth = np.arange(n_az) * (2 * np.pi / n_az) - np.pi  # rad, CCW from LiDAR x
-        ce, se = np.cos(elev), np.sin(elev)
+        self._step = 2 * np.pi / n_az
+        self.azimuth = np.arange(n_az) * self._step - np.pi  # rad, CCW from LiDAR x
+        ce, se = np.cos(self.elevation), np.sin(self.elevation)
+        self._ce, self._se = ce, se
         self.dirs = np.stack([ce[:, None] * np.cos(self.azimuth)[None, :],
                               ce[:, None] * np.sin(self.azimuth)[None, :],
                               np.repeat(se[:, None], n_az, axis=1)], axis=-1)  # beams × az × 3
+        self._dirs_flat = np.ascontiguousarray(self.dirs.reshape(-1, 3))
+        down = -self.dirs[..., 2]
+        ground = down > 1e-9
+        self._t_ground = np.where(ground, spec.height / np.where(ground, down, 1.0), np.inf)
+        self._hit_ground = np.where(ground, -1, -2).astype(np.int64)
+        self._cos_ground = np.where(ground, down, 0.0)
+
+    def _beam_rows(self, elev_lo: float, elev_hi: float) -> tuple[int, int]:
+        """Half-open range of beams (sorted by decreasing elevation) with elevation in [lo, hi] (rad)."""
+        neg = -self.elevation  # increasing
+        return int(np.searchsorted(neg, -elev_hi - 1e-9, "left")), int(np.searchsorted(neg, -elev_lo + 1e-9, "right"))
 
     def scan(self, scene: Scene, rng: np.random.Generator, return_hits: bool = False):
         """N×4 float32 ``(x, y, z, intensity)`` in the LiDAR frame (m).
 
         With ``return_hits`` also the N int array of what each return hit: vehicle index
         ``k`` of ``scene.vehicles``, or −1 for the ground.
-        """
+
+        Each vehicle's slab test runs only on the beams and columns inside its angular window:
+        the azimuths of its footprint corners, and the elevations from its bottom seen at the
+        footprint's nearest point to its top seen at the nearest (above the LiDAR) or farthest
+        corner (below it)."""
         spec = self.spec
         d = self.dirs
-        t_best = np.full(d.shape[:2], np.inf)
-        hit = np.full(d.shape[:2], -2, np.int64)
-        cos_inc = np.zeros(d.shape[:2])
-        down = -d[..., 2]
-        ground = down > 1e-9
-        t_ground = np.where(ground, spec.height / np.where(ground, down, 1.0), np.inf)
-        t_best[ground] = t_ground[ground]
-        hit[ground] = -1
-        cos_inc[ground] = down[ground]
+        t_best = self._t_ground.copy()
+        hit = self._hit_ground.copy()
+        cos_inc = self._cos_ground.copy()
         veh = scene.vehicles
         hx, hy, hyaw = scene.host_pose
         ch, sh = np.cos(hyaw), np.sin(hyaw)
+        n_az = len(self.azimuth)
+        H = spec.height
         if len(veh):
-            # vehicles in the LiDAR frame: centre, yaw
+            # vehicles in the LiDAR frame: centre, yaw, footprint corners
             dx, dy = veh.xy[:, 0] - hx, veh.xy[:, 1] - hy
             cx, cy = ch * dx + sh * dy, -sh * dx + ch * dy
             vyaw = veh.yaw - hyaw
@@ -76,22 +90,30 @@ class Lidar:
             fy = -sh * (foot[..., 0] - hx) + ch * (foot[..., 1] - hy)
             centre_az = np.arctan2(cy, cx)
             rel = np.angle(np.exp(1j * (np.arctan2(fy, fx) - centre_az[:, None])))
+            r_corner = np.hypot(fx, fy).max(axis=1)
             for k in range(len(veh)):  # one vectorised slab test per vehicle
-                if np.hypot(cx[k], cy[k]) - veh.lwh[k, :2].max() > spec.max_range:
-                    continue
-                lo, hi = rel[k].min() - 1e-3, rel[k].max() + 1e-3
-                col_rel = np.angle(np.exp(1j * (self.azimuth - centre_az[k])))
-                cols = np.flatnonzero((col_rel >= lo) & (col_rel <= hi))
-                if not len(cols):
-                    continue
-                dk = d[:, cols]
-                c, s = np.cos(vyaw[k]), np.sin(vyaw[k])
-                # ray origin and direction in the box frame (x along l, y along w, z up from ground)
-                ox, oy, oz = c * (0 - cx[k]) + s * (0 - cy[k]), -s * (0 - cx[k]) + c * (0 - cy[k]), spec.height
-                bx = c * dk[..., 0] + s * dk[..., 1]
-                by = -s * dk[..., 0] + c * dk[..., 1]
-                bz = dk[..., 2]
                 l, w, h = veh.lwh[k]
+                if np.hypot(cx[k], cy[k]) - max(l, w) > spec.max_range:
+                    continue
+                c, s = np.cos(vyaw[k]), np.sin(vyaw[k])
+                # ray origin in the box frame (x along l, y along w, z up from the ground)
+                ox, oy, oz = -(c * cx[k] + s * cy[k]), -(-s * cx[k] + c * cy[k]), H
+                r_min = np.hypot(ox - np.clip(ox, -l / 2, l / 2), oy - np.clip(oy, -w / 2, w / 2))
+                if r_min <= 1e-6:
+                    b0, b1 = 0, len(self.elevation)
+                else:
+                    top = np.arctan2(h - H, r_min if h >= H else r_corner[k])
+                    b0, b1 = self._beam_rows(np.arctan2(-H, r_min), top)
+                j0 = int(np.ceil((centre_az[k] + rel[k].min() - 1e-3 + np.pi) / self._step))
+                j1 = int(np.floor((centre_az[k] + rel[k].max() + 1e-3 + np.pi) / self._step))
+                if b1 <= b0 or j1 < j0:
+                    continue
+                cols = np.arange(j0, j1 + 1) % n_az
+                az = self.azimuth[cols] - vyaw[k]
+                ce = self._ce[b0:b1, None]
+                bx = ce * np.cos(az)[None, :]  # ray directions in the box frame
+                by = ce * np.sin(az)[None, :]
+                bz = np.broadcast_to(self._se[b0:b1, None], bx.shape)
                 t_near = np.zeros(bx.shape)
                 t_far = np.full(bx.shape, np.inf)
                 normal_axis = np.zeros(bx.shape, np.int64)
@@ -109,30 +131,32 @@ class Lidar:
                     t_near = np.maximum(t_near, tn)
                     t_far = np.minimum(t_far, tf)
                 ok = (t_far >= t_near) & (t_near > 0)
-                sub_t = t_best[:, cols]
+                sub_t = t_best[b0:b1, cols]
                 better = ok & (t_near < sub_t)
                 if better.any():
                     sub_t[better] = t_near[better]
-                    t_best[:, cols] = sub_t
-                    sub_hit = hit[:, cols]
+                    t_best[b0:b1, cols] = sub_t
+                    sub_hit = hit[b0:b1, cols]
                     sub_hit[better] = k
-                    hit[:, cols] = sub_hit
+                    hit[b0:b1, cols] = sub_hit
                     comp = np.choose(normal_axis, (np.abs(bx), np.abs(by), np.abs(bz)))
-                    sub_ci = cos_inc[:, cols]
+                    sub_ci = cos_inc[b0:b1, cols]
                     sub_ci[better] = comp[better]
-                    cos_inc[:, cols] = sub_ci
-        keep = (hit >= -1) & (t_best <= spec.max_range)
-        t = t_best[keep]
-        what = hit[keep]
+                    cos_inc[b0:b1, cols] = sub_ci
+        # gathers with flat indices and ``take`` (several times faster than boolean-mask indexing)
+        idx = np.flatnonzero((hit >= -1) & (t_best <= spec.max_range))
+        t = t_best.ravel().take(idx)
+        what = hit.ravel().take(idx)
+        ci = cos_inc.ravel().take(idx)
         noise = np.clip(rng.standard_normal(t.shape) * spec.range_noise, -spec.noise_clip, spec.noise_clip)
         # ground hits keep z = 0 exactly up to noise along the ray; vehicle hits stay on their faces ± noise
         t = np.maximum(t + noise, 0.0)
-        pts = d[keep] * t[:, None]  # the rays start at the LiDAR origin
-        inten = np.where(what < 0, 0.2 + 0.1 * cos_inc[keep], 0.0)
-        if len(veh):
+        out = np.empty((len(idx), 4), np.float32)
+        out[:, :3] = self._dirs_flat.take(idx, axis=0) * t[:, None]  # the rays start at the LiDAR origin
+        inten = 0.2 + 0.1 * ci
+        vsel = np.flatnonzero(what >= 0)
+        if len(vsel):
             bright = veh.colour.astype(np.float64).mean(axis=1) / 255.0
-            vsel = what >= 0
-            inten[vsel] = 0.3 + 0.6 * bright[what[vsel]] * cos_inc[keep][vsel]
-        inten = inten * np.exp(-t / 200.0)
-        out = np.column_stack([pts, inten]).astype(np.float32)
+            inten[vsel] = 0.3 + 0.6 * bright[what[vsel]] * ci[vsel]
+        out[:, 3] = inten * np.exp(t * (-1.0 / 200.0))
         return (out, what) if return_hits else out
