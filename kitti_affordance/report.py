@@ -135,7 +135,7 @@ def write_demo_report(demo_out: Path) -> Path:
 
     def driving() -> list[str]:
         drives = results.find_drives(demo_out)
-        drives = [p for p in drives if eval_dir not in p.parents]
+        drives = [p for p in drives if eval_dir == demo_out or eval_dir not in p.parents]
         if not drives:
             raise BadInput(demo_out, "no drive JSON found")
         tab = results.drive_table(drives)

@@ -65,7 +65,8 @@ def plot_zone_errors(zones: pd.DataFrame) -> Figure:
         ax.set_title(title)
         ax.grid(axis="y", alpha=0.3)
     axes[0].set_ylabel("mean |error| (m)")
-    axes[1].legend(fontsize=7)
+    if methods:
+        axes[1].legend(fontsize=7)
     return fig
 
 
