@@ -6,4 +6,4 @@ workers: 2
 near_config: near_demo.yaml    # relative to this file's folder
 far_config: far_demo.yaml
 dpm_config: dpm_demo.yaml
-drive_km: 1.0
+drive_km: 0.5                  # with a video (rendered), for the report's clip

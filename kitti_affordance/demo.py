@@ -5,7 +5,8 @@
 3. ``prepare_kitti`` on it; 4. ``train`` small near and far nets;
 5. ``evaluate``: the fused ConvNet, the DPM-style detector + ground projection, the oracle
    boxes + projection, side by side in the paper's Table 4 layout;
-6. ``drive``: a short closed-loop drive on ground-truth indicators.
+6. ``drive``: a short closed-loop drive on ground-truth indicators, with a video;
+7. ``report.md``: the table, the plots and a clip of the drive (where it is gets printed).
 Everything goes under ``--out`` (default ``demo_out/``); a rerun resumes finished stages.
 """
 
@@ -41,7 +42,7 @@ class DemoConfig:
     near_config: str = "near_demo.yaml"
     far_config: str = "far_demo.yaml"
     dpm_config: str = "dpm_demo.yaml"
-    drive_km: float = 1.0
+    drive_km: float = 0.5
 
 
 def _stage(name: str, timings: dict[str, float], done: Path, fn, *args, **kwargs) -> Any:
@@ -65,6 +66,7 @@ def run_demo(out: Path, cfg: DemoConfig, config_dir: Path = CONFIGS) -> dict[str
     from kitti_affordance.eval.compare import compare
     from kitti_affordance.evaluate import evaluate_convnet
     from kitti_affordance.prepare import prepare_kitti
+    from kitti_affordance.report import write_demo_report
     from kitti_affordance.sim.export import make_synthetic_kitti
     from kitti_affordance.train import train_range
 
@@ -98,13 +100,15 @@ def run_demo(out: Path, cfg: DemoConfig, config_dir: Path = CONFIGS) -> dict[str
     table = compare([ev / m / "metrics.json" for m in ("convnet", "dpm_proj", "dpm_proj_lidar", "oracle_proj")],
                     out)
     print(table)
-    _stage(f"drive gt ({cfg.drive_km} km)", timings, out / "drive_gt.json", drive, "gt", None,
-           cfg.drive_km, cfg.seed, out / "drive_gt.json")
+    _stage(f"drive gt ({cfg.drive_km} km, with video)", timings, out / "drive_gt.json", drive, "gt", None,
+           cfg.drive_km, cfg.seed, out / "drive_gt.json", video=out / "drive.mp4")
     drive_summary = json.loads((out / "drive_gt.json").read_text())
     print("[demo] drive (gt): " + ", ".join(f"{k}={drive_summary.get(k)}" for k in
                                            ("km", "collisions", "lane_changes", "mean_speed_kmh")))
+    report_md = write_demo_report(out)
+    print(f"[demo] report: {report_md}")
     summary = {"config": asdict(cfg), "seconds": timings, "total_seconds": round(time.time() - t_start, 1),
-               "table4": str(out / "table4.md"), "drive": str(out / "drive_gt.json")}
+               "table4": str(out / "table4.md"), "drive": str(out / "drive_gt.json"), "report": str(report_md)}
     write_json(out / "summary.json", summary)
     print(f"[demo] done in {summary['total_seconds']:.0f} s; outputs in {out}")
     return summary
