@@ -20,13 +20,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
 from tqdm import tqdm
 
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_json, write_report, write_text
+from kitti_affordance.fileio import write_bytes, write_json, write_report, write_text
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.images import write_image
 from kitti_affordance.kitti.labels import Object3D, write_labels
 from kitti_affordance.kitti.lidar import write_velodyne
 from kitti_affordance.sim.camera import (KITTI_CAM0_FORWARD, KITTI_CAM0_HEIGHT, KITTI_LIDAR_HEIGHT, KITTI_P0,
@@ -194,11 +194,12 @@ class FrameMaker:
         psi = veh.yaw - hyaw
         ry = _wrap(-psi - np.pi / 2)
         ids = cam.render_ids(scene)
+        hulls = cam.box_hulls(scene)
         w_img, h_img = cam.camera.width, cam.camera.height
         counts = np.bincount(ids.ravel(), minlength=n + 2)
         rows: list[tuple[float, Object3D, int]] = []
-        for k in range(n):  # one vehicle per iteration, pixel work vectorised
-            if counts[k + 1] == 0:
+        for k in range(n):  # one vehicle per iteration, pixel work vectorised inside its window
+            if counts[k + 1] == 0 or hulls[k] is None:
                 continue
             l, w, h = veh.lwh[k]
             box = np.array([h, w, l, *loc[k], ry[k]])
@@ -212,16 +213,18 @@ class FrameMaker:
             inter = max(0.0, min(full[2], w_img - 1) - max(full[0], 0.0)) * max(0.0, min(full[3], h_img - 1) - max(full[1], 0.0))
             area = max((full[2] - full[0]) * (full[3] - full[1]), 1e-9)
             trunc = float(np.clip(1.0 - inter / area, 0.0, 1.0)) if front.all() else 1.0
-            vis_v, vis_u = np.nonzero(ids == k + 1)
-            raster = np.array([vis_u.min(), vis_v.min(), vis_u.max(), vis_v.max()], float)
-            alone_mask = cam.render_box_alone(scene, k)
+            # the box alone (nothing in front) in its own window; its visible pixels lie inside it
+            alone_mask, x0, y0 = cam.hull_window(hulls[k])
+            mh, mw = alone_mask.shape
+            vis_v, vis_u = np.nonzero(ids[y0:y0 + mh, x0:x0 + mw] == k + 1)
+            raster = np.array([vis_u.min() + x0, vis_v.min() + y0, vis_u.max() + x0, vis_v.max() + y0], float)
             alone = int(alone_mask.sum())
             vis = counts[k + 1] / max(alone, 1)
             # sides of the visible box that nothing hides take the exact projected extent
             # (clipped to the image); the others keep the rasterised visible extent
             a_v, a_u = np.nonzero(alone_mask)
             if len(a_u) and front.all():
-                whole = np.array([a_u.min(), a_v.min(), a_u.max(), a_v.max()], float)
+                whole = np.array([a_u.min() + x0, a_v.min() + y0, a_u.max() + x0, a_v.max() + y0], float)
                 exact = np.clip(np.array(full), [0, 0, 0, 0], [w_img - 1, h_img - 1, w_img - 1, h_img - 1])
                 raster = np.where(raster == whole, exact, raster)
             bbox = tuple(float(b) for b in raster)
@@ -255,8 +258,8 @@ class FrameMaker:
         pts = self.lidar.scan(scene, rng)
         objects, per_vehicle = self.labels(scene)
         tr = out / "training"
-        write_image(tr / "image_2" / f"{fid}.png", img2)
-        write_image(tr / "image_3" / f"{fid}.png", img3)
+        write_bytes(tr / "image_2" / f"{fid}.png", encode_png_fast(img2))
+        write_bytes(tr / "image_3" / f"{fid}.png", encode_png_fast(img3))
         write_velodyne(tr / "velodyne" / f"{fid}.bin", pts)
         write_labels(tr / "label_2" / f"{fid}.txt", objects)
         veh = scene.vehicles
@@ -276,6 +279,20 @@ class FrameMaker:
                 "dontcare": sum(o.is_dontcare for o in objects), "points": int(len(pts))}
 
 
+#: zlib level 1, Huffman coding only, PNG "sub" filter: as small as OpenCV's default for the
+#: (noisy) rendered images and about 20 % faster to write; still ordinary 8-bit RGB PNG
+_PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB,
+               cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY]
+
+
+def encode_png_fast(rgb: np.ndarray) -> bytes:
+    """H×W×3 uint8 RGB → PNG bytes (lossless), with the fast settings :data:`_PNG_PARAMS`."""
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR), _PNG_PARAMS)
+    if not ok:
+        raise ValueError("PNG encoding failed")
+    return buf.tobytes()
+
+
 def frame_complete(out: Path, frame: int) -> bool:
     """All five KITTI files of ``frame`` are there (calib is written last)."""
     fid = f"{frame:06d}"
@@ -293,6 +310,31 @@ def _init_worker(cfg: SyntheticConfig, out: Path, seed: int) -> None:
 
 def _work(frame: int) -> dict[str, Any]:
     return _WORKER["maker"].make(_WORKER["out"], _WORKER["seed"], frame)
+
+
+def _run_pool(todo: list[int], workers: int, cfg: SyntheticConfig, out: Path, seed: int, bar: tqdm) -> list[dict[str, Any]]:
+    """Write frames ``todo`` in ``workers`` processes; return their summaries.
+
+    Where the OS can fork, the workers are forked from this process after it built the
+    cameras and LiDAR (no re-import, no re-initialisation); OpenCV's thread pool is set to one
+    thread around the fork (a fork while OpenCV holds worker threads can hang the children) and
+    restored afterwards. Elsewhere the workers are spawned and build their own."""
+    done = []
+    if "fork" in multiprocessing.get_all_start_methods():
+        _init_worker(cfg, out, seed)
+        ctx, init, args = multiprocessing.get_context("fork"), None, ()
+    else:
+        ctx, init, args = multiprocessing.get_context("spawn"), _init_worker, (cfg, out, seed)
+    n_threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        with ctx.Pool(workers, initializer=init, initargs=args) as pool:
+            for res in pool.imap_unordered(_work, todo):
+                done.append(res)
+                bar.update()
+    finally:
+        cv2.setNumThreads(n_threads)
+    return done
 
 
 def make_synthetic_kitti(out: Path, frames: int, seed: int, workers: int = 1,
@@ -320,11 +362,7 @@ def make_synthetic_kitti(out: Path, frames: int, seed: int, workers: int = 1,
             done.append(_work(i))
             bar.update()
     else:
-        ctx = multiprocessing.get_context("spawn")
-        with ctx.Pool(workers, initializer=_init_worker, initargs=(cfg, out, seed)) as pool:
-            for res in pool.imap_unordered(_work, todo):
-                done.append(res)
-                bar.update()
+        done = _run_pool(todo, workers, cfg, out, seed, bar)
     bar.close()
     splits: dict[str, list[str]] = {s: [] for s in SPLITS}
     for i in range(frames):
