@@ -15,7 +15,7 @@ svm_c: 0.01
 pos_min_height_px: 20
 pos_max_truncation: 0.3
 pos_max_occlusion: 2
-mirror: true
+mirror: false              # the demo skips mirrored training images (half the mining time)
 random_negatives_per_frame: 20
 hard_negatives_per_frame: 20
 negative_cache_max: 20000
@@ -23,7 +23,7 @@ negative_max_iou: 0.3
 root_mining_rounds: 1
 latent_rounds: 1
 positive_overlap: 0.6
-max_train_frames: 60      # the demo trains on 60 frames
-max_val_frames: 20
+max_train_frames: 30      # the demo trains on 30 frames
+max_val_frames: 10
 detect_threshold: -0.8     # stored in the model: candidates kept before NMS
 seed: 0
