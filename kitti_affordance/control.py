@@ -47,13 +47,13 @@ class ControllerConfig:
     overtake_timer_s: float = 4.0  # wait after last seeing a close car in the target lane
     lane_change_cooldown_s: float = 5.0  # wait after the previous lane change
     lane_change_done_m: float = 0.4  # lane change ends within this of the new centre line
-    abort_gap_m: float = 10.0  # a car this close ahead in the objective lane before crossing: abort
+    abort_gap_m: float = 20.0  # a car this close ahead in the objective lane before crossing: abort
     speed_gain: float = 1.0  # (1/s): acceleration asked = gain·(v_desired − v)
     max_accel: float = 2.5  # throttle 1 gives this (m/s²); must match the vehicle
     max_decel: float = 8.0  # brake 1 gives this (m/s²); must match the vehicle
     comfort_decel: float = 3.0  # braking limit (m/s²) unless it is an emergency
     comfort_jerk: float = 3.0  # rate limit (m/s³) of the acceleration command
-    emergency_speed_error: float = 4.0  # v − v_desired above this (m/s): emergency braking
+    emergency_speed_error: float = 4.0  # v − OV speed of the car ahead above this (m/s): emergency
     emergency_jerk: float = 25.0  # rate limit (m/s³) while braking in an emergency
 
 
@@ -220,9 +220,10 @@ class Controller:
         if mean_steer > 1e-6:
             v_des = min(v_des, math.sqrt(cfg.curve_lat_accel * cfg.wheelbase_m / mean_steer))
         lead = self._lead_gap(ind, act)
-        if lead < DIST_CAP:
-            v_des = min(v_des, ov_speed(lead, v_max, cfg.ov_c, cfg.ov_d))
-        acc = self._smooth_accel(cfg.speed_gain * (v_des - v), v - v_des > cfg.emergency_speed_error)
+        v_car = ov_speed(lead, v_max, cfg.ov_c, cfg.ov_d) if lead < DIST_CAP else math.inf
+        v_des = min(v_des, v_car)
+        # only a car ahead makes an emergency; curves and lane changes slow down comfortably
+        acc = self._smooth_accel(cfg.speed_gain * (v_des - v), v - v_car > cfg.emergency_speed_error)
         throttle = float(np.clip(acc / cfg.max_accel, 0.0, 1.0))
         brake = float(np.clip(-acc / cfg.max_decel, 0.0, 1.0))
         return Command(steer=steer, throttle=throttle, brake=brake)
