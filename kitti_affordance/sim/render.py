@@ -154,6 +154,12 @@ _TEMPLATE_CENTROIDS = _TEMPLATE_QUADS.mean(axis=2)
 _TEMPLATE_FLAT = np.isin(_TEMPLATE_ROLES, _UNSHADED)  # tail and head lights: unshaded
 
 
+def _mat3(pts: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``m @ p`` for every 3-vector ``p`` of ``pts`` (…×3), as one matrix product (``pts @ m.T``
+    on a 3-D array loops over small products)."""
+    return (pts.reshape(-1, 3) @ m.T).reshape(pts.shape[:-1] + (m.shape[0],))
+
+
 def _min4(a: np.ndarray) -> np.ndarray:
     """Minimum over the 4 vertices (axis 1) of a P×4 array (faster than ``min(axis=1)``)."""
     return np.minimum(np.minimum(a[:, 0], a[:, 1]), np.minimum(a[:, 2], a[:, 3]))
@@ -228,14 +234,16 @@ _REF_TABLES: dict = {}
 
 def _reference_table(road) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(s, xy, heading)`` of ``road``'s reference line every :data:`_REF_STEP_M` m from
-    100 m before its start to 600 m past its end (world frame, m / rad); cached per road."""
-    hit = _REF_TABLES.get(road)
+    100 m before its start to 600 m past its end (world frame, m / rad); cached per reference
+    line (sections and start pose: equal roads drawn anew for each frame share one table)."""
+    key = (road.sections, road.x0, road.y0, road.heading0)
+    hit = _REF_TABLES.get(key)
     if hit is None:
         grid = np.arange(-100.0, road.length + 600.0, _REF_STEP_M)
         hit = (grid, road.frenet_to_world(grid, 0.0), road.heading(grid))
         if len(_REF_TABLES) >= _ATLAS_CACHE:
             _REF_TABLES.pop(next(iter(_REF_TABLES)))
-        _REF_TABLES[road] = hit
+        _REF_TABLES[key] = hit
     return hit
 
 
@@ -341,6 +349,8 @@ class Renderer:
         self._keep = np.repeat(np.rint(255.0 * (1.0 - fog_px))[..., None], 3, axis=2).astype(np.uint8)
         self._haze_add = np.clip(np.rint(fog_px[..., None] * self.haze), 0, 255).astype(np.uint8)
         self._K = camera.K
+        self._last_road = None
+        self._last_tables: tuple = ()
 
     # ------------------------------------------------------------------ geometry
     def camera_pose(self, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
@@ -361,6 +371,13 @@ class Renderer:
         return uv, pc[:, 2]
 
     # ------------------------------------------------------------------ ground
+    def _tables(self, road) -> tuple:
+        """``(ground_atlas(road), _reference_table(road))``, kept for the last road drawn."""
+        if road is not self._last_road:  # the same road object as the previous frame: no look-ups
+            self._last_tables = ground_atlas(road), _reference_table(road)
+            self._last_road = road
+        return self._last_tables
+
     def _ground(self, scene: Scene, img: np.ndarray) -> None:
         """Shade the ground pixels of ``img`` (H×W×3) from their Frenet ``(s, d)``.
 
@@ -369,11 +386,10 @@ class Renderer:
         first-order. ``(s, d)`` become atlas coordinates and one ``cv2.remap`` (nearest) looks
         the colours up; the haze is a multiply and an add with precomputed uint8 images."""
         road = scene.road
-        atlas, d0 = ground_atlas(road)
+        (atlas, d0), (grid_s, grid_xy, grid_psi) = self._tables(road)
         x, y, yaw = scene.host_pose
         c, s = np.cos(yaw), np.sin(yaw)
         s_host = scene.host_frenet_s()
-        grid_s, grid_xy, grid_psi = _reference_table(road)
         i0 = int(np.clip(np.floor((s_host - 30.0 - grid_s[0]) / _REF_STEP_M), 0, len(grid_s) - 2))
         i1 = int(np.clip(np.ceil((s_host + self.max_distance * 1.3 + 30.0 - grid_s[0]) / _REF_STEP_M), i0 + 2,
                          len(grid_s)))
@@ -424,7 +440,7 @@ class Renderer:
         if road.roadside != "guardrail":
             return np.zeros((0, 4, 3))
         s0 = np.floor(scene.host_frenet_s() / RAIL_STEP_M) * RAIL_STEP_M
-        grid_s, grid_xy, grid_psi = _reference_table(road)  # every 2 m: each rail post is a grid point
+        grid_s, grid_xy, grid_psi = self._tables(road)[1]  # every 2 m: each rail post is a grid point
         step = int(round(RAIL_STEP_M / _REF_STEP_M))
         i0 = int(round((s0 - 2 * RAIL_STEP_M - grid_s[0]) / _REF_STEP_M))
         idx = np.clip(i0 + step * np.arange(int(round((160.0 + 2 * RAIL_STEP_M) / RAIL_STEP_M))), 0, len(grid_s) - 1)
@@ -464,7 +480,7 @@ class Renderer:
         zmin, zmax = _min4(z), _max4(z)
         front = zmin > NEAR_M
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            uv = (pc @ (self._K[:2] * _SCALE).T) / np.where(z > NEAR_M, z, 1.0)[..., None]
+            uv = _mat3(pc, self._K[:2] * _SCALE) / np.where(z > NEAR_M, z, 1.0)[..., None]
         u, v = uv[..., 0], uv[..., 1]
         umin, umax, vmin, vmax = _min4(u), _max4(u), _min4(v), _max4(v)
         w, h = self.camera.width * _SCALE, self.camera.height * _SCALE
@@ -535,21 +551,21 @@ class Renderer:
         rank[order] = np.arange(len(order))
         item = np.concatenate(items)
         seq = np.argsort(rank[item], kind="stable")  # far items first, parts in template order
-        pc = (np.concatenate(verts)[seq] - centre) @ rot.T
-        self._fill_sequence(img, pc, np.concatenate(colours)[seq].tolist())
+        pc = _mat3(np.concatenate(verts)[seq] - centre, rot)
+        self._fill_sequence(img, pc, np.concatenate(colours)[seq])
 
-    def _fill_sequence(self, img: np.ndarray, pc: np.ndarray, colours: list) -> None:
-        """Fill camera-frame quads ``pc`` (P×4×3) in their order with ``colours`` (near-plane
-        clipped, those outside the image skipped): one OpenCV call per drawn quad."""
+    def _fill_sequence(self, img: np.ndarray, pc: np.ndarray, colours: np.ndarray) -> None:
+        """Fill camera-frame quads ``pc`` (P×4×3) in their order with ``colours`` (P×3 or P)
+        (near-plane clipped, those outside the image skipped): one OpenCV call per drawn quad."""
         pix, front, draw = self._to_pixels(pc)
-        fill = cv2.fillConvexPoly
-        for i in np.flatnonzero(draw).tolist():  # one polygon per iteration, in painter's order
-            if front[i]:
-                fill(img, pix[i], colours[i], cv2.LINE_8, _SHIFT)
-            else:
-                p = self._clipped(pc[i])
-                if p is not None:
-                    fill(img, p, colours[i], cv2.LINE_8, _SHIFT)
+        sel = np.flatnonzero(draw)
+        polys = list(pix[sel])
+        for j in np.flatnonzero(~front[sel]).tolist():  # quads crossing the near plane (rare)
+            polys[j] = self._clipped(pc[sel[j]])
+        fill, line = cv2.fillConvexPoly, cv2.LINE_8
+        for poly, colour in zip(polys, colours[sel].tolist()):  # one polygon per iteration, painter's order
+            if poly is not None:
+                fill(img, poly, colour, line, _SHIFT)
 
     def box_hulls(self, scene: Scene) -> list[np.ndarray | None]:
         """Per vehicle, its labelled 3D box's silhouette: the convex hull (K×2 int32 pixels in
@@ -558,11 +574,11 @@ class Renderer:
         if not len(veh):
             return []
         centre, rot = self.camera_pose(scene)
-        pc = (self._box_corners(scene) - centre) @ rot.T  # N×8×3 camera frame
+        pc = _mat3(self._box_corners(scene) - centre, rot)  # N×8×3 camera frame
         z = pc[..., 2]
         front, behind = (z > NEAR_M).all(axis=1), (z <= NEAR_M).all(axis=1)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            uv = np.rint((pc @ (self._K[:2] * _SCALE).T) / np.where(z > NEAR_M, z, 1.0)[..., None])
+            uv = np.rint(_mat3(pc, self._K[:2] * _SCALE) / np.where(z > NEAR_M, z, 1.0)[..., None])
         ok = (np.abs(uv) < 2**30).all(axis=(1, 2))
         behind |= front & ~ok
         pix = np.where(ok[:, None, None], uv, 0.0).astype(np.int32)
@@ -606,7 +622,7 @@ class Renderer:
         n_r = len(rails)
         hulls = self.box_hulls(scene)
         if n_r:
-            rail_pc = (rails - centre) @ rot.T
+            rail_pc = _mat3(rails - centre, rot)
             rail_pix, rail_front, rail_draw = self._to_pixels(rail_pc)
         order = self._order(scene, centre, rails.mean(axis=1) if n_r else np.zeros((0, 3)))
         for i in order.tolist():  # one rail segment or one vehicle silhouette per iteration
