@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from kitti_affordance.sim.camera import KITTI_P2, KITTI_P3, camera_from_projection, preset
+from kitti_affordance.sim.camera import KITTI_P2, KITTI_P3, Camera, camera_from_projection, preset
 from kitti_affordance.sim.lidar import Lidar, LidarSpec
 from kitti_affordance.sim.render import Renderer
 from kitti_affordance.sim.road import Road, Section
@@ -93,3 +93,77 @@ def test_lidar_ground_and_box_by_hand() -> None:
     assert ((car[roof, 0] >= 10.0 - 1e-6) & (car[roof, 0] <= 14.0 + 1e-6)).all()
     assert (np.abs(car[:, 1]) <= 0.9 + 1e-6).all() and (car[:, 2] >= -1.73 - 1e-6).all() and (car[:, 2] <= -0.23 + 1e-6).all()
     assert ((pts[:, 3] >= 0) & (pts[:, 3] <= 1)).all()
+
+
+def test_ground_atlas_markings_dashes_and_asphalt_by_hand() -> None:
+    from kitti_affordance.sim.render import ATLAS_RES_D_M, ground_atlas
+    from kitti_affordance.sim.textures import TEXEL_M
+
+    road = Road(n_lanes=3, lane_width=3.6, sections=(Section(1000.0, 0.0),), roadside="grass", marking_wear=0.0,
+                darkness=0.5, shoulder_width=1.0)
+    atlas, d0 = ground_atlas(road)
+
+    def at(s: float, d: float) -> np.ndarray:
+        return atlas[int(s / TEXEL_M) % len(atlas), int(np.floor((d - d0) / ATLAS_RES_D_M))]
+
+    paint = np.array([228, 228, 220])
+    # solid edge lines at d = 0 and d = 10.8 m are painted everywhere along s
+    for s in (0.1, 5.0, 30.0):
+        np.testing.assert_array_equal(at(s, 0.01), paint)
+        np.testing.assert_array_equal(at(s, 10.79), paint)
+    # inner dashed lines at d = 3.6, 7.2 m: painted for s mod 12 in [0, 3), asphalt for [3, 12)
+    np.testing.assert_array_equal(at(1.0, 3.6), paint)
+    np.testing.assert_array_equal(at(13.0, 7.2), paint)
+    assert at(6.0, 3.6)[0] < 200 and at(20.0, 7.2)[0] < 200
+    # lane centre: grey asphalt 125 − 70·0.5 = 90 times a texture factor in [0.55, 1.45]
+    px = at(10.0, 1.8).astype(float)
+    assert 0.55 * 90 - 1 <= px[0] <= 1.45 * 90 + 1 and abs(px[0] - px[1]) <= 1
+    # grass beyond the shoulder is green
+    g = at(10.0, -5.0).astype(int)
+    assert g[1] > g[0] + 20 and g[1] > g[2] + 20
+
+
+def test_jitter_gain_exact_and_noise_statistics() -> None:
+    from kitti_affordance.sim.render import Jitter
+
+    flat = np.full((120, 160, 3), 100, np.uint8)
+    out = Jitter(gain=(1.1, 1.0, 0.9), brightness=0.5).apply(flat, np.random.default_rng(0))
+    np.testing.assert_array_equal(out[0, 0], [55, 50, 45])  # 100 · 1.1 · 0.5 = 55 etc.
+    noisy = Jitter(noise=4.0).apply(flat, np.random.default_rng(1)).astype(float) - 100.0
+    assert abs(noisy.mean()) < 0.2 and 3.7 < noisy.std() < 4.4  # σ 4, plus rounding
+    again = Jitter(noise=4.0).apply(flat, np.random.default_rng(2)).astype(float) - 100.0
+    assert abs(np.corrcoef(noisy.ravel(), again.ravel())[0, 1]) < 0.05  # other frames, other noise
+
+
+def test_rolled_camera_path_matches_level_rows_path() -> None:
+    # a roll of 1e-9 rad takes the per-pixel ground path; it must draw what the per-row path draws
+    level = preset("torcs")
+    rolled = Camera(**{**level.__dict__, "roll": 1e-9})
+    sc = _scene(_one(115.0, 5.4))
+    a, b = Renderer(level).render(sc), Renderer(rolled).render(sc)
+    # rows from 110 down see the ground nearer than 1.25 · 200 / (110 − 104.5) ≈ 45 m (the far
+    # cut-off differs by design: a forward distance per row, a ray length per pixel)
+    differ = np.abs(a[110:].astype(int) - b[110:]).max(axis=2) > 3
+    assert differ.mean() < 0.002
+    assert (a[:104] == b[:104]).all()  # the sky
+
+
+def test_box_windows_equal_full_image_silhouettes_and_behind_wrap_lidar() -> None:
+    r = Renderer(preset("kitti"))
+    both = Vehicles([[110.0, 5.4], [108.0, 1.8], [101.5, 9.0]], [0.0, 0.3, 0.0], [[4.0, 1.8, 1.5]] * 3, [0] * 3,
+                    [(200, 30, 30)] * 3)
+    sc = _scene(both)
+    hulls = r.box_hulls(sc)
+    for k, hull in enumerate(hulls):  # the third car is beside the camera, cut by the near plane
+        full = r.render_box_alone(sc, k)
+        win, x0, y0 = r.hull_window(hull)
+        placed = np.zeros_like(full)
+        placed[y0:y0 + win.shape[0], x0:x0 + win.shape[1]] = win
+        assert full.sum() > 0 and np.array_equal(full, placed)
+    # a car right behind the host spans azimuth ±180°: its front face x = −8 m gets the returns
+    lidar = Lidar(LidarSpec(azimuth_step_deg=0.4, range_noise=0.0))
+    pts, what = lidar.scan(_scene(_one(90.0, 5.4)), np.random.default_rng(0), return_hits=True)
+    car = pts[what == 0]
+    face = car[car[:, 2] < -0.24]
+    assert len(face) > 50 and (car[:, 1] > 0).any() and (car[:, 1] < 0).any()
+    np.testing.assert_allclose(face[:, 0], -8.0, atol=1e-6)
