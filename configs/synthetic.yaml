@@ -17,3 +17,4 @@ azimuth_step_deg: 0.2
 dontcare_min_height_px: 12.0 # smaller visible boxes are DontCare
 dontcare_max_depth: 80.0     # farther vehicles are DontCare
 min_visible_fraction: 0.05   # less visible vehicles are DontCare
+png_compression: 1           # zlib level of the PNGs (0 = stored: ~8x faster to write, ~1.9x larger)

@@ -64,8 +64,11 @@ class SyntheticConfig:
     dontcare_min_height_px: float = 12.0
     dontcare_max_depth: float = 80.0
     min_visible_fraction: float = 0.05
+    png_compression: int = 1
 
     def __post_init__(self) -> None:
+        if not 0 <= self.png_compression <= 9:
+            raise ValueError(f"png_compression must be a zlib level 0–9, got {self.png_compression}")
         bad = [s for s in self.split_cycle if s not in SPLITS]
         if bad or not self.split_cycle:
             raise ValueError(f"split_cycle must be a non-empty list of {SPLITS}, got {list(self.split_cycle)}")
@@ -258,8 +261,8 @@ class FrameMaker:
         pts = self.lidar.scan(scene, rng)
         objects, per_vehicle = self.labels(scene)
         tr = out / "training"
-        write_bytes(tr / "image_2" / f"{fid}.png", encode_png_fast(img2))
-        write_bytes(tr / "image_3" / f"{fid}.png", encode_png_fast(img3))
+        write_bytes(tr / "image_2" / f"{fid}.png", encode_png_fast(img2, cfg.png_compression))
+        write_bytes(tr / "image_3" / f"{fid}.png", encode_png_fast(img3, cfg.png_compression))
         write_velodyne(tr / "velodyne" / f"{fid}.bin", pts)
         write_labels(tr / "label_2" / f"{fid}.txt", objects)
         veh = scene.vehicles
@@ -279,15 +282,13 @@ class FrameMaker:
                 "dontcare": sum(o.is_dontcare for o in objects), "points": int(len(pts))}
 
 
-#: zlib level 1, Huffman coding only, PNG "sub" filter: as small as OpenCV's default for the
-#: (noisy) rendered images and about 20 % faster to write; still ordinary 8-bit RGB PNG
-_PNG_PARAMS = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB,
-               cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY]
-
-
-def encode_png_fast(rgb: np.ndarray) -> bytes:
-    """H×W×3 uint8 RGB → PNG bytes (lossless), with the fast settings :data:`_PNG_PARAMS`."""
-    ok, buf = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR), _PNG_PARAMS)
+def encode_png_fast(rgb: np.ndarray, level: int = 1) -> bytes:
+    """H×W×3 uint8 RGB → PNG bytes (lossless): zlib ``level`` (0 = stored), Huffman coding only,
+    the PNG "sub" filter. At level 1 as small as OpenCV's default for the (noisy) rendered
+    images and about 20 % faster to write; level 0 is ~8× faster and ~1.9× larger."""
+    params = [cv2.IMWRITE_PNG_COMPRESSION, int(level), cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_SUB,
+              cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY]
+    ok, buf = cv2.imencode(".png", cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2BGR), params)
     if not ok:
         raise ValueError("PNG encoding failed")
     return buf.tobytes()

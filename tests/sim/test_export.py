@@ -178,3 +178,19 @@ def test_exported_set_goes_through_prepare_kitti(clean_set: Path, tmp_path: Path
                  if abs(v["x_host"]) <= 1.2 and 2.5 <= v["y_host"] - v["l"] / 2 <= 50 and v["label_index"] is not None]
         if row.present == 1 and ahead:
             assert abs(row.y - min(ahead)) < 0.5, (fid, row.y, ahead)
+
+
+def test_fast_png_is_lossless_at_every_level(tmp_path: Path) -> None:
+    from kitti_affordance.fileio import write_bytes
+    from kitti_affordance.sim.export import encode_png_fast
+
+    rgb = np.random.default_rng(0).integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    sizes = []
+    for level in (0, 1, 6):
+        path = tmp_path / f"l{level}.png"
+        write_bytes(path, encode_png_fast(rgb, level))
+        np.testing.assert_array_equal(read_image(path), rgb)  # the project's own PNG reader
+        sizes.append(path.stat().st_size)
+    assert sizes[0] >= 37 * 53 * 3  # level 0 stores the pixels uncompressed
+    with pytest.raises(ValueError):
+        SyntheticConfig(png_compression=10)
