@@ -57,6 +57,22 @@ def check_output_dir(folder: str | Path) -> None:
         raise BadInput(probe, "folder is not writable")
 
 
+def read_input_bytes(path: str | Path, what: str) -> bytes:
+    """The bytes of input file ``path``; a missing file, a folder or an unreadable path is
+    :class:`BadInput` naming it (``what``: e.g. "label file")."""
+    from kitti_affordance.errors import BadInput
+
+    path = Path(path)
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise BadInput(path, f"{what} not found") from None
+    except IsADirectoryError:
+        raise BadInput(path, f"expected a {what}, found a folder") from None
+    except OSError as err:  # a path under a file, no permission, I/O error
+        raise BadInput(path, f"cannot read {what} ({err.strerror})") from None
+
+
 def write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_path(path) as tmp:

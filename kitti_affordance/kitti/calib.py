@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from kitti_affordance.errors import BadInput
+from kitti_affordance.fileio import read_input_bytes
 
 KITTI_LIDAR_HEIGHT_M = 1.73
 
@@ -120,14 +121,7 @@ class Calibration:
     def from_file(cls, path: str | Path, lidar_height: float = KITTI_LIDAR_HEIGHT_M) -> "Calibration":
         """Read ``calib/<frame>.txt``; :class:`BadInput` names the file on any problem."""
         path = Path(path)
-        try:
-            raw = path.read_bytes()
-        except FileNotFoundError:
-            raise BadInput(path, "calibration file not found") from None
-        except IsADirectoryError:
-            raise BadInput(path, "expected a calibration file, found a folder") from None
-        except OSError as err:  # a path under a file, no permission, I/O error
-            raise BadInput(path, f"cannot read calibration file ({err.strerror})") from None
+        raw = read_input_bytes(path, "calibration file")
         try:
             text = raw.decode("ascii")
         except UnicodeDecodeError:

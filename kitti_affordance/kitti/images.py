@@ -8,20 +8,13 @@ import cv2
 import numpy as np
 
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_bytes
+from kitti_affordance.fileio import read_input_bytes, write_bytes
 
 
 def read_image(path: str | Path) -> np.ndarray:
     """Read an image file → H×W×3 uint8 RGB; unreadable or truncated files are :class:`BadInput`."""
     path = Path(path)
-    try:
-        raw = np.frombuffer(path.read_bytes(), dtype=np.uint8)
-    except FileNotFoundError:
-        raise BadInput(path, "image file not found") from None
-    except IsADirectoryError:
-        raise BadInput(path, "expected an image file, found a folder") from None
-    except OSError as err:  # a path under a file, no permission, I/O error
-        raise BadInput(path, f"cannot read image file ({err.strerror})") from None
+    raw = np.frombuffer(read_input_bytes(path, "image file"), dtype=np.uint8)
     bgr = cv2.imdecode(raw, cv2.IMREAD_COLOR) if raw.size else None
     if bgr is None:
         raise BadInput(path, "cannot decode image (corrupt or not an image)")

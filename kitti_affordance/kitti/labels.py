@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_text
+from kitti_affordance.fileio import read_input_bytes, write_text
 
 KNOWN_TYPES = ("Car", "Van", "Truck", "Pedestrian", "Person_sitting", "Cyclist", "Tram", "Misc", "DontCare")
 
@@ -132,14 +132,7 @@ def read_labels(path: str | Path, results: bool | None = None) -> list[Object3D]
     Any bad line is :class:`BadInput` naming the file and line, so the frame can be skipped.
     """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise BadInput(path, "label file not found") from None
-    except IsADirectoryError:
-        raise BadInput(path, "expected a label file, found a folder") from None
-    except OSError as err:  # a path under a file, no permission, I/O error
-        raise BadInput(path, f"cannot read label file ({err.strerror})") from None
+    raw = read_input_bytes(path, "label file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

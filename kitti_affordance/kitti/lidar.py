@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_bytes
+from kitti_affordance.fileio import read_input_bytes, write_bytes
 from kitti_affordance.kitti.calib import Calibration
 from kitti_affordance.kitti.labels import Object3D, box_corners_rect
 
@@ -24,14 +24,7 @@ def read_velodyne(path: str | Path) -> np.ndarray:
     A size that is not a multiple of 16 bytes, or non-finite coordinates, is :class:`BadInput`.
     """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise BadInput(path, "velodyne file not found") from None
-    except IsADirectoryError:
-        raise BadInput(path, "expected a .bin file, found a folder") from None
-    except OSError as err:  # a path under a file, no permission, I/O error
-        raise BadInput(path, f"cannot read velodyne file ({err.strerror})") from None
+    raw = read_input_bytes(path, "velodyne file")
     if len(raw) % 16:
         raise BadInput(path, f"size {len(raw)} bytes is not a multiple of 16 (truncated scan?)")
     pts = np.frombuffer(raw, dtype=_POINT).reshape(-1, 4)

@@ -55,7 +55,7 @@ def _objects_are_sane(objs, with_score: bool | None) -> None:
         if with_score is False:
             assert o.score is None
         if not o.is_dontcare:
-            assert o.bbox[2] >= o.bbox[0] and o.bbox[3] >= o.bbox[1] and min(o.h, o.w, o.l) >= 0
+            assert o.bbox[2] >= o.bbox[0] and o.bbox[3] >= o.bbox[1] and (min(o.h, o.w, o.l) >= 0 or o.h == o.w == o.l == -1)  # -1s: 2D-only result
 
 
 def _labels_property(hostile_dir: Path, data: st.DataObject) -> None:
