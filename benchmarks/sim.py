@@ -27,14 +27,19 @@ from kitti_affordance.sim.lidar import Lidar
 from kitti_affordance.sim.render import Renderer
 
 
-def _rate(fn, scenes, repeat: int) -> tuple[float, float]:
-    """(calls/s by wall clock, calls/s by this process's CPU time)."""
+def _rate(fn, scenes, repeat: int) -> tuple[float, float, float]:
+    """(calls/s by wall clock, calls/s by this process's CPU time, calls/s from the median
+    wall time of one call). On a loaded machine a ~1 ms call mostly runs within one time slice,
+    so the median is close to the cost on a free core, while the totals count preemption."""
     for s in scenes:  # warm up: per-road tables and atlases are built on first use
         fn(s)
+    each = np.empty(repeat)
     t0, c0 = time.perf_counter(), time.process_time()
     for i in range(repeat):
+        t = time.perf_counter()
         fn(scenes[i % len(scenes)])
-    return repeat / (time.perf_counter() - t0), repeat / (time.process_time() - c0)
+        each[i] = time.perf_counter() - t
+    return repeat / (time.perf_counter() - t0), repeat / (time.process_time() - c0), 1.0 / float(np.median(each))
 
 
 def _children_cpu() -> float:
@@ -55,13 +60,14 @@ def main() -> None:
     print(f"vehicles per scene: {np.mean([len(s.vehicles) for s in scenes]):.1f}")
     for name in ("torcs", "kitti"):
         r = Renderer(preset(name))
-        wall, cpu = _rate(r.render, scenes, 2000 if name == "torcs" else 300)
+        wall, cpu, med = _rate(r.render, scenes, 2000 if name == "torcs" else 300)
         print(f"camera {name} {r.camera.width}x{r.camera.height}: {wall:.0f} frames/s wall, {cpu:.0f} frames/s "
-              f"per CPU-second (one core)")
+              f"per CPU-second, {med:.0f} frames/s from the median frame time (one core)")
     lidar = Lidar()
     rng = np.random.default_rng(0)
-    wall, cpu = _rate(lambda s: lidar.scan(s, rng), scenes, 100)
-    print(f"lidar 64 x 1800 rays: {wall:.1f} scans/s wall, {cpu:.1f} scans/s per CPU-second (one core)")
+    wall, cpu, med = _rate(lambda s: lidar.scan(s, rng), scenes, 100)
+    print(f"lidar 64 x 1800 rays: {wall:.1f} scans/s wall, {cpu:.1f} scans/s per CPU-second, {med:.1f} scans/s "
+          f"from the median scan time (one core)")
     with tempfile.TemporaryDirectory() as tmp:
         t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
         make_synthetic_kitti(Path(tmp) / "set", args.frames, 0, workers=args.workers, config=cfg, progress=False)
