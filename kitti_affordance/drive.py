@@ -18,11 +18,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 from tqdm import tqdm
 
 from kitti_affordance.control import KEEP, Controller, ControllerConfig
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import check_output_dir, write_json, write_report
+from kitti_affordance.fileio import check_output_dir, write_csv, write_json, write_report
 from kitti_affordance.indicators import IN_LANE_MIN
 from kitti_affordance.sim.road import Road
 from kitti_affordance.sim.traffic import TrafficParams
@@ -101,7 +102,10 @@ def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.
           out: Path | None = None, video: Path | None = None, config: DriveConfig | None = None,
           controller: ControllerConfig | None = None, progress: bool = True) -> dict[str, Any]:
     """Drive ``km`` km on a random road (``seed``) with ``perception``; write ``out`` (drive.json)
-    and ``report.json`` beside it (and ``video``); return the drive.json dict (SPEC §4).
+    and ``report.json`` beside it (and ``video``), and the time series ``<stem>_trace.csv``
+    (``t_s, speed_kmh, center_offset_m, gap_m``: per control step; the offset from the nearest
+    lane's centre line, positive to the left; the bumper gap to the car ahead, empty when none);
+    return the drive.json dict (SPEC §4).
 
     The README demo calls ``drive(perception="gt", checkpoint=None, km=0.5, seed=0, out=...)``:
     with ground truth there is no rendering, so 0.5 km takes a few seconds."""
@@ -141,6 +145,7 @@ def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.
     collisions = lane_changes = 0
     last_lane: int | None = None
     offsets, speeds, accels, lats = [], [], [], []
+    trace: list[tuple[float, float, float, float]] = []  # t (s), speed (km/h), offset (m), gap (m)
     min_gap, min_ttc = math.inf, math.inf
     bar = tqdm(total=round(target_m), unit="m", desc=f"drive {perception}", disable=not progress)
     step = 0
@@ -181,6 +186,7 @@ def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.
             if keeping:
                 offsets.append(abs(st.d - (lane + 0.5) * W))
         gap, closing = _true_lead(world)
+        trace.append((step * dt, st.v * 3.6, st.d - (min(max(lane, 0), road.n_lanes - 1) + 0.5) * W, gap))
         min_gap = min(min_gap, gap)
         if closing > 0.1 and math.isfinite(gap):
             min_ttc = min(min_ttc, max(gap, 0.0) / closing)
@@ -216,6 +222,9 @@ def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.
     }
     completed = dist >= target_m
     write_json(out, result)
+    trace_df = pd.DataFrame(trace, columns=["t_s", "speed_kmh", "center_offset_m", "gap_m"])
+    trace_df["gap_m"] = trace_df["gap_m"].where(np.isfinite(trace_df["gap_m"]))  # no car ahead → empty
+    write_csv(out.with_name(out.stem + "_trace.csv"), trace_df.round(4))
     write_report(out.parent, {
         "command": "drive", "read": {"checkpoint": None if checkpoint is None else str(checkpoint)},
         "did": {"perception": perception, "km_asked": km, "km_driven": result["km"], "steps": step,

@@ -2,6 +2,7 @@
 
 import json
 
+import pandas as pd
 import pytest
 
 from kitti_affordance.cli.drive import main
@@ -30,6 +31,13 @@ def test_gt_drive_2km_with_traffic(tmp_path):
     assert res["max_lat_accel"] < 3.2
     report = json.loads((out.parent / "report.json").read_text())
     assert report["command"] == "drive" and report["seconds"] > 0
+    # the time series: one row per 0.1 s control step; speed × 0.1 s summed is the distance driven
+    trace = pd.read_csv(out.parent / "drive_trace.csv")
+    assert list(trace.columns) == ["t_s", "speed_kmh", "center_offset_m", "gap_m"]
+    assert len(trace) == res["steps"]
+    assert trace.t_s.diff().dropna().round(6).eq(0.1).all()
+    assert (trace.speed_kmh / 3.6 * 0.1).sum() / 1000 == pytest.approx(res["km"], abs=0.01)
+    assert trace.gap_m.min() == pytest.approx(res["min_gap_m"], abs=1e-3)
 
 
 def test_same_seed_same_drive(tmp_path):
