@@ -13,6 +13,7 @@ last and marks a complete frame, so a rerun skips complete frames.
 
 from __future__ import annotations
 
+import json
 import logging
 import multiprocessing
 import time
@@ -25,7 +26,7 @@ import numpy as np
 from tqdm import tqdm
 
 from kitti_affordance.errors import BadInput
-from kitti_affordance.fileio import write_bytes, write_json, write_report, write_text
+from kitti_affordance.fileio import write_bytes, write_report, write_text
 from kitti_affordance.kitti.calib import Calibration
 from kitti_affordance.kitti.labels import Object3D, write_labels
 from kitti_affordance.kitti.lidar import write_velodyne
@@ -276,7 +277,9 @@ class FrameMaker:
                              "w": float(veh.lwh[k, 1]), "h": float(veh.lwh[k, 2]), "shape": SHAPES[int(veh.shape[k])],
                              "class": SHAPE_CLASS[int(veh.shape[k])], "colour": veh.colour[k].tolist(),
                              "label_index": per_vehicle[k]})
-        write_json(out / "sim" / f"{fid}.json", {"frame_id": fid, **info, "vehicles": vehicles})
+        # compact JSON: the C encoder (indented JSON goes through Python's, ~5 ms a frame)
+        write_text(out / "sim" / f"{fid}.json",
+                   json.dumps({"frame_id": fid, **info, "vehicles": vehicles}, separators=(",", ":"), allow_nan=False) + "\n")
         write_text(tr / "calib" / f"{fid}.txt", self.calib.to_text())
         return {"frame_id": fid, "split": info["split"], "labels": sum(not o.is_dontcare for o in objects),
                 "dontcare": sum(o.is_dontcare for o in objects), "points": int(len(pts))}

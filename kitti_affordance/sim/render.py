@@ -134,9 +134,6 @@ def _template(shape: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 _TEMPLATES = [_template(name) for name in SHAPES]
-# the labelled box: 6 faces of the full unit box
-_BOX = np.array(_quads(_prism((-0.5, 0.5), (-0.5, 0.5), 0.5, 0.5, 0.0, 1.0),
-                       ("front", "back", "right", "left", "top", "bottom")))
 
 
 _TEMPLATE_QUADS = np.stack([t[0] for t in _TEMPLATES])  # shapes × Q × 4 × 3 (unit box coordinates)
