@@ -1,0 +1,15 @@
+# collect_driving settings (kitti_affordance.collect.CollectConfig; SI units, every key optional)
+episode_steps: 600          # control steps per road (60 s at 10 Hz)
+record_every: 3             # keep every n-th control step
+test_every: 5               # every n-th episode is a held-out test road
+density_max: 20.0           # traffic density drawn uniform in [0, this] cars/km/lane
+drift_prob: 0.01            # per step: start a steering drift
+drift_steer: [0.01, 0.03]   # rad, either side
+drift_s: [1.0, 3.0]
+close_prob: 0.01            # per step: start a close approach
+close_factor: 2.0           # distances fed to the controller are multiplied by this
+close_s: [3.0, 6.0]
+jitter: 0.5
+test_textures_mod: 8        # texture ids ≡ 7 (mod 8) are test-only
+test_shapes: [4]            # coupe: test-only body shape
+test_colours: 4             # the last 4 palette colours are test-only
