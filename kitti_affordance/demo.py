@@ -94,7 +94,8 @@ def run_demo(out: Path, cfg: DemoConfig, config_dir: Path = CONFIGS) -> dict[str
            prepared, ev / "dpm_proj", detector="hog", model=runs / "dpm" / "model.npz", ground="calib")
     _stage("evaluate DPM + projection (LiDAR ground)", timings, ev / "dpm_proj_lidar" / "metrics.json",
            evaluate_baseline, prepared, ev / "dpm_proj_lidar", detector=None,
-           detections=ev / "dpm_proj" / "detections", ground="lidar")  # the same boxes, LiDAR ground
+           detections=ev / "dpm_proj" / "detections", ground="lidar",  # the same boxes, LiDAR ground
+           method="DPM + Proj. (lidar ground)")
     _stage("evaluate oracle boxes + projection", timings, ev / "oracle_proj" / "metrics.json", evaluate_baseline,
            prepared, ev / "oracle_proj", detector="oracle", ground="calib")
     table = compare([ev / m / "metrics.json" for m in ("convnet", "dpm_proj", "dpm_proj_lidar", "oracle_proj")],

@@ -97,7 +97,8 @@ def _rows_at(cache: dict[str, tuple[np.ndarray, np.ndarray]], threshold: float |
 def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = "hog",
                       detections: str | Path | None = None, model: str | Path | None = None,
                       ground: str = "calib", split: str = "test", sweep_threshold: bool = False,
-                      config: str | Path | None = None, progress: bool = True) -> dict[str, Any]:
+                      config: str | Path | None = None, progress: bool = True,
+                      method: str | None = None) -> dict[str, Any]:
     """Run the projection baseline on the ``split`` frames of the prepared set ``data``.
 
     Writes ``out/predictions.csv``, ``out/metrics.json`` (SPEC §3–4), ``out/report.json``,
@@ -172,8 +173,9 @@ def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = 
     threshold = None if source == "oracle" else cfg.score_threshold
     preds = _rows_at(cache, threshold)
     write_csv(out / "predictions.csv", preds)
-    method = {"hog": "DPM + Proj.", "oracle": "Oracle boxes + Proj.", "detections": "Detections + Proj."}[source]
-    method += f" ({ground} ground)"
+    if method is None:  # the default name says where the boxes came from and which ground
+        method = {"hog": "DPM + Proj.", "oracle": "Oracle boxes + Proj.", "detections": "Detections + Proj."}[source]
+        method += f" ({ground} ground)"
     # scored on the split's frames that were read (skipped frames are listed in the report)
     scored_targets = targets[targets["frame_id"].isin(list(cache))].copy()
     scored_targets.attrs["path"] = str(data / "frame_targets.csv")

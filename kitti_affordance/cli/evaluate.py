@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
             from kitti_affordance.baselines.evaluate import evaluate_baseline
 
             result = evaluate_baseline(args.data, args.out, args.detector, args.detections, args.model,
-                                       args.ground, args.split, args.sweep_threshold)
+                                       args.ground, args.split, args.sweep_threshold, method=args.method)
             if isinstance(result, dict) and "penalized" in result:
                 print(TABLE4_HEADER)
                 print(format_table4_row(result))

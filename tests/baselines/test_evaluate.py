@@ -90,3 +90,10 @@ def test_results_files_threshold_sweep_and_errors(prepared, tmp_path):
         evaluate_baseline(prepared, tmp_path / "e2", detections=det, split="all", config=cfg, progress=False)
     with pytest.raises(BadInput, match="no split 'test'"):
         evaluate_baseline(prepared, tmp_path / "e3", detector="oracle", progress=False)
+
+
+def test_method_name_can_be_given(prepared, tmp_path):
+    m = evaluate_baseline(prepared, tmp_path, detector="oracle", ground="lidar", split="all", progress=False,
+                          method="my oracle")
+    assert m["method"] == "my oracle"
+    assert json.loads((tmp_path / "metrics.json").read_text())["method"] == "my oracle"
