@@ -231,6 +231,8 @@ class FrameMaker:
                 whole = np.array([a_u.min() + x0, a_v.min() + y0, a_u.max() + x0, a_v.max() + y0], float)
                 exact = np.clip(np.array(full), [0, 0, 0, 0], [w_img - 1, h_img - 1, w_img - 1, h_img - 1])
                 raster = np.where(raster == whole, exact, raster)
+                # a sliver hidden on one side and exact on the other can cross by < 1 px
+                raster[2], raster[3] = max(raster[2], raster[0]), max(raster[3], raster[1])
             bbox = tuple(float(b) for b in raster)
             depth_k = float(loc[k][2])
             if (depth_k > cfg.dontcare_max_depth or bbox[3] - bbox[1] < cfg.dontcare_min_height_px

@@ -194,3 +194,17 @@ def test_fast_png_is_lossless_at_every_level(tmp_path: Path) -> None:
     assert sizes[0] >= 37 * 53 * 3  # level 0 stores the pixels uncompressed
     with pytest.raises(ValueError):
         SyntheticConfig(png_compression=10)
+
+
+def test_sliver_boxes_never_cross():
+    """Seed 11, frame 1105 has a car visible as a sliver: hidden on its right, exact on its left.
+    Its label once had x2 < x1 by 0.4 px, which the label reader rightly refuses."""
+    from kitti_affordance.sim.export import FrameMaker, SyntheticConfig, draw_scene
+
+    cfg = SyntheticConfig()
+    maker = FrameMaker(cfg)
+    scene, _ = draw_scene(cfg, 11, 1105)
+    objs, _ = maker.labels(maker.snap(scene))
+    assert objs
+    for o in objs:
+        assert o.bbox[2] >= o.bbox[0] and o.bbox[3] >= o.bbox[1], o
