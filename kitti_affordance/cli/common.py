@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import logging
 import sys
 from collections.abc import Callable
@@ -10,6 +11,13 @@ from kitti_affordance.errors import BadInput
 
 EXIT_OK = 0
 EXIT_BAD = 2
+
+
+def add_output_flags(parser: argparse.ArgumentParser, progress: bool = True) -> None:
+    """The flags every command shares: ``-v/--verbose`` and (for long runs) ``--no-progress``."""
+    if progress:
+        parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
 
 
 def setup_logging(verbose: bool = False) -> None:

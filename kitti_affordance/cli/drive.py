@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 from kitti_affordance.config import load_config
 
 
@@ -21,8 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="drive.json to write (report.json goes beside it)")
     p.add_argument("--video", type=Path, default=None, help="optional .mp4: ego view + top-down view")
     p.add_argument("--config", type=Path, default=None, help="YAML settings (see configs/drive.yaml)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(p)
     return p
 
 

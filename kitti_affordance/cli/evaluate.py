@@ -19,7 +19,7 @@ import logging
 import time
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 from kitti_affordance.fileio import write_report
 
 log = logging.getLogger(__name__)
@@ -30,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, help="output folder E (metrics.json, predictions.csv, report.json)")
     ap.add_argument("--method", help="method name written into metrics.json")
-    ap.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(ap, progress=False)
     g = ap.add_argument_group("score a predictions file")
     g.add_argument("--targets", type=Path, help="frame_targets.csv")
     g.add_argument("--predictions", type=Path, help="predictions.csv")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 from kitti_affordance.config import load_config
 
 
@@ -21,8 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, default=None, help="YAML settings (see configs/perceive.yaml)")
     p.add_argument("--fit", choices=("crop", "squash"), default=None, help="override the config's fit")
     p.add_argument("--max-frames", type=int, default=None, help="stop after this many frames")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(p)
     return p
 
 

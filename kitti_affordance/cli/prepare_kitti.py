@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 from kitti_affordance.config import load_config
 from kitti_affordance.errors import BadInput
 
@@ -23,8 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--config", type=Path, default=None, help="YAML settings (see configs/prepare.yaml)")
     p.add_argument("--print-targets", action="store_true", help="print frame_targets.csv when done")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(p)
     return p
 
 

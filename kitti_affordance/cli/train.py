@@ -12,7 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 from kitti_affordance.config import read_yaml_mapping
 from kitti_affordance.errors import BadInput
 
@@ -53,7 +53,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, required=True, help="prepared set O (from prepare_kitti)")
     ap.add_argument("--work-dir", type=Path, required=True, help="folder W for checkpoints and logs")
     ap.add_argument("--resume", action="store_true", help="continue from W/last.pt")
-    ap.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(ap, progress=False)
     args = ap.parse_args(argv)
     setup_logging(args.verbose)
 

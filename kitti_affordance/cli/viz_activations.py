@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -18,7 +18,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--top", type=int, default=100, help="images averaged per neuron (default 100)")
     p.add_argument("--limit", type=int, default=2000, help="at most this many images read (default 2000)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
-    p.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(p, progress=False)
     return p
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from kitti_affordance.cli.common import run_command, setup_logging
+from kitti_affordance.cli.common import add_output_flags, run_command, setup_logging
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -17,7 +17,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--layer", default="conv4", help="conv1..convN (default conv4)")
     p.add_argument("--limit", type=int, default=32, help="at most this many images (default 32)")
     p.add_argument("--out", type=Path, required=True, help="output folder")
-    p.add_argument("-v", "--verbose", action="store_true")
+    add_output_flags(p, progress=False)
     return p
 
 
