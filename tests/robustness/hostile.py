@@ -125,3 +125,10 @@ def check_outcome(read: Callable[[Path], Any], path: Path, data: bytes | None = 
         if err.line is not None and data is not None:
             assert 1 <= err.line <= n_lines(data), f"line {err.line} outside the file: {msg!r}"
         return None, err
+
+
+def write_file(folder: Path, name: str, data: bytes) -> Path:
+    """Write ``data`` as ``folder/name`` (the reader under test gets that path)."""
+    path = folder / name
+    path.write_bytes(data)
+    return path

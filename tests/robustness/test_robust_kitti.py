@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hostile import FUZZ, SUITE, check_outcome, hostile_bytes, hostile_text
+from hostile import FUZZ, SUITE, check_outcome, hostile_bytes, hostile_text, write_file
 from kitti_affordance.errors import BadInput
 from kitti_affordance.kitti.calib import Calibration
 from kitti_affordance.kitti.images import read_image
@@ -38,12 +38,6 @@ def hostile_dir(tmp_path_factory) -> Path:
     return d
 
 
-def _write(folder: Path, name: str, data: bytes) -> Path:
-    path = folder / name
-    path.write_bytes(data)
-    return path
-
-
 # ----------------------------------------------------------------------------- labels / results
 def _objects_are_sane(objs, with_score: bool | None) -> None:
     for o in objs:
@@ -60,7 +54,7 @@ def _objects_are_sane(objs, with_score: bool | None) -> None:
 
 def _labels_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text(LABEL_TEXT))
-    path = _write(hostile_dir, "label 000001 ü.txt", raw)
+    path = write_file(hostile_dir, "label 000001 ü.txt", raw)
     objs, _ = check_outcome(read_labels, path, raw)
     if objs is not None:
         _objects_are_sane(objs, None)
@@ -71,7 +65,7 @@ def _labels_property(hostile_dir: Path, data: st.DataObject) -> None:
 
 def _results_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text(RESULT_TEXT))
-    path = _write(hostile_dir, "results 000001 ü.txt", raw)
+    path = write_file(hostile_dir, "results 000001 ü.txt", raw)
     objs, _ = check_outcome(read_results, path, raw)
     if objs is not None:
         _objects_are_sane(objs, True)
@@ -84,8 +78,8 @@ test_results_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_results
 
 
 def test_label_crlf_and_bom_free_file_parses_like_lf(hostile_dir):
-    lf = read_labels(_write(hostile_dir, "lf.txt", LABEL_TEXT.encode()))
-    crlf = read_labels(_write(hostile_dir, "crlf.txt", LABEL_TEXT.replace("\n", "\r\n").encode()))
+    lf = read_labels(write_file(hostile_dir, "lf.txt", LABEL_TEXT.encode()))
+    crlf = read_labels(write_file(hostile_dir, "crlf.txt", LABEL_TEXT.replace("\n", "\r\n").encode()))
     assert crlf == lf
     assert len(lf) == len([ln for ln in LABEL_TEXT.splitlines() if ln.strip()])
 
@@ -99,7 +93,7 @@ def test_label_crlf_and_bom_free_file_parses_like_lf(hostile_dir):
 def test_bad_label_line_is_named_by_number(hostile_dir, line3, problem):
     good = "Car 0.00 0 1.85 387.63 181.54 423.81 203.12 1.67 1.87 3.69 -16.53 2.39 58.49 1.57"
     # line 2 is blank: the reported number counts it, as an editor does
-    path = _write(hostile_dir, "bad label.txt", f"{good}\n\n{line3}\n{good}\n".encode())
+    path = write_file(hostile_dir, "bad label.txt", f"{good}\n\n{line3}\n{good}\n".encode())
     with pytest.raises(BadInput) as ei:
         read_labels(path)
     assert ei.value.line == 3
@@ -108,19 +102,19 @@ def test_bad_label_line_is_named_by_number(hostile_dir, line3, problem):
 
 
 def test_label_file_in_utf16_is_refused(hostile_dir):
-    path = _write(hostile_dir, "utf16.txt", LABEL_TEXT.encode("utf-16"))
+    path = write_file(hostile_dir, "utf16.txt", LABEL_TEXT.encode("utf-16"))
     with pytest.raises(BadInput, match="UTF-8"):
         read_labels(path)
 
 
 def test_empty_label_file_is_a_frame_without_objects(hostile_dir):
-    assert read_labels(_write(hostile_dir, "empty.txt", b"")) == []
+    assert read_labels(write_file(hostile_dir, "empty.txt", b"")) == []
 
 
 # ----------------------------------------------------------------------------- calibration
 def _calib_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text(CALIB_TEXT))
-    path = _write(hostile_dir, "calib 000000 ü.txt", raw)
+    path = write_file(hostile_dir, "calib 000000 ü.txt", raw)
     calib, _ = check_outcome(Calibration.from_file, path, raw)
     if calib is not None:
         for key, shape in (("P2", (3, 4)), ("R0_rect", (3, 3)), ("Tr_velo_to_cam", (3, 4))):
@@ -136,17 +130,17 @@ test_calib_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_calib_pro
 def test_calib_missing_key_and_short_row(hostile_dir):
     no_p2 = "\n".join(ln for ln in CALIB_TEXT.splitlines() if not ln.startswith("P2"))
     with pytest.raises(BadInput, match="missing P2"):
-        Calibration.from_file(_write(hostile_dir, "no p2.txt", no_p2.encode()))
+        Calibration.from_file(write_file(hostile_dir, "no p2.txt", no_p2.encode()))
     lines = CALIB_TEXT.splitlines()
     lines[4] = lines[4].rsplit(" ", 1)[0]  # R0_rect (line 5) loses its 9th number
     with pytest.raises(BadInput) as ei:
-        Calibration.from_file(_write(hostile_dir, "short.txt", "\n".join(lines).encode()))
+        Calibration.from_file(write_file(hostile_dir, "short.txt", "\n".join(lines).encode()))
     assert ei.value.line == 5 and "expected 9 numbers, got 8" in str(ei.value)
 
 
 def test_calib_crlf_parses_like_lf(hostile_dir):
-    a = Calibration.from_file(_write(hostile_dir, "lf.txt", CALIB_TEXT.encode()))
-    b = Calibration.from_file(_write(hostile_dir, "crlf.txt", CALIB_TEXT.replace("\n", "\r\n").encode()))
+    a = Calibration.from_file(write_file(hostile_dir, "lf.txt", CALIB_TEXT.encode()))
+    b = Calibration.from_file(write_file(hostile_dir, "crlf.txt", CALIB_TEXT.replace("\n", "\r\n").encode()))
     np.testing.assert_array_equal(a.P2, b.P2)
     assert a.P2[0, 0] == 707.0493 and a.R0_rect[2, 2] == 0.9999556
 
@@ -163,7 +157,7 @@ def _velodyne_property(hostile_dir: Path, data: st.DataObject) -> None:
             base[data.draw(st.integers(0, 23)), data.draw(st.integers(0, 3))] = data.draw(
                 st.sampled_from([np.nan, np.inf, -np.inf, 3.4e38, -3.4e38, 0.0]))
     raw = data.draw(hostile_bytes(base.tobytes()) | st.binary(max_size=200))
-    path = _write(hostile_dir, "scan 000000 ü.bin", raw)
+    path = write_file(hostile_dir, "scan 000000 ü.bin", raw)
     pts, _ = check_outcome(read_velodyne, path)
     if pts is not None:
         assert pts.dtype == np.float32 and pts.ndim == 2 and pts.shape[1] == 4
@@ -177,10 +171,10 @@ test_velodyne_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_velody
 
 def test_truncated_real_scan_is_refused_and_whole_one_reads(hostile_dir):
     raw = (SAMPLE / "velodyne" / "000000.bin").read_bytes()
-    pts = read_velodyne(_write(hostile_dir, "whole.bin", raw))
+    pts = read_velodyne(write_file(hostile_dir, "whole.bin", raw))
     assert pts.shape == (1846144 // 16, 4)
     with pytest.raises(BadInput, match="not a multiple of 16"):
-        read_velodyne(_write(hostile_dir, "cut.bin", raw[: len(raw) // 2 + 7]))
+        read_velodyne(write_file(hostile_dir, "cut.bin", raw[: len(raw) // 2 + 7]))
 
 
 # ----------------------------------------------------------------------------- images
@@ -197,7 +191,7 @@ _IMAGES = [_png((6, 8, 3)), _png((6, 8)), _png((6, 8, 4)), _png((5, 7, 3), np.ui
 
 def _image_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(st.sampled_from(_IMAGES).flatmap(hostile_bytes) | st.binary(max_size=300))
-    path = _write(hostile_dir, "image 000000 ü.png", raw)
+    path = write_file(hostile_dir, "image 000000 ü.png", raw)
     img, _ = check_outcome(read_image, path)
     if img is not None:
         assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3 and img.size > 0
@@ -209,14 +203,14 @@ test_image_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_image_pro
 
 @pytest.mark.parametrize("which", range(len(_IMAGES)))
 def test_every_image_kind_reads_as_rgb_uint8(hostile_dir, which):
-    img = read_image(_write(hostile_dir, f"kind {which} ü.png", _IMAGES[which]))
+    img = read_image(write_file(hostile_dir, f"kind {which} ü.png", _IMAGES[which]))
     assert img.dtype == np.uint8 and img.shape[2] == 3
     assert img.shape[:2] in ((6, 8), (5, 7), (8, 8))
 
 
 def test_half_downloaded_png_is_refused(hostile_dir):
     raw = (SAMPLE / "image_2" / "000000.png").read_bytes()
-    path = _write(hostile_dir, "half.png", raw[:1000])
+    path = write_file(hostile_dir, "half.png", raw[:1000])
     with pytest.raises(BadInput, match="cannot decode"):
         read_image(path)
 
@@ -224,7 +218,7 @@ def test_half_downloaded_png_is_refused(hostile_dir):
 # ----------------------------------------------------------------------------- split files / layout
 def _split_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text("000000\n000003\n7\n001234\n"))
-    path = _write(hostile_dir, "train ü.txt", raw)
+    path = write_file(hostile_dir, "train ü.txt", raw)
     ids, _ = check_outcome(read_split_file, path, raw)
     if ids is not None:
         # every id names a file KITTI could hold: ASCII digits, at least 6 of them
@@ -236,9 +230,9 @@ test_split_file_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_spli
 
 
 def test_split_file_pads_ids_and_names_bad_line(hostile_dir):
-    assert read_split_file(_write(hostile_dir, "ok.txt", b"8\r\n\r\n000010\r\n")) == ["000008", "000010"]
+    assert read_split_file(write_file(hostile_dir, "ok.txt", b"8\r\n\r\n000010\r\n")) == ["000008", "000010"]
     with pytest.raises(BadInput) as ei:
-        read_split_file(_write(hostile_dir, "bad.txt", "1\n2\n٣\n".encode()))
+        read_split_file(write_file(hostile_dir, "bad.txt", "1\n2\n٣\n".encode()))
     assert ei.value.line == 3
 
 
@@ -249,7 +243,7 @@ def test_resolve_split_dir_refuses_bad_layouts(hostile_dir):
     root.mkdir()
     with pytest.raises(BadInput, match="missing image_2/, label_2/, calib/"):
         resolve_split_dir(root)
-    a_file = _write(hostile_dir, "not a folder.txt", b"x")
+    a_file = write_file(hostile_dir, "not a folder.txt", b"x")
     with pytest.raises(BadInput, match="expected a folder, found a file"):
         resolve_split_dir(a_file)
     with pytest.raises(BadInput) as ei:
@@ -271,7 +265,7 @@ def test_resolve_split_dir_refuses_bad_layouts(hostile_dir):
                                   read_image, read_split_file],
                          ids=["labels", "results", "calib", "velodyne", "image", "split"])
 def test_missing_folder_and_path_under_a_file_are_bad_input(hostile_dir, read):
-    a_file = _write(hostile_dir, "plain file ü", b"x")
+    a_file = write_file(hostile_dir, "plain file ü", b"x")
     for path, problem in [(hostile_dir / "missing ü.txt", "not found"), (hostile_dir, "folder|expected a text file"),
                           (a_file / "000000.txt", "cannot read")]:
         with pytest.raises(BadInput, match=problem) as ei:
@@ -282,11 +276,11 @@ def test_missing_folder_and_path_under_a_file_are_bad_input(hostile_dir, read):
 def test_line_numbers_count_only_real_line_ends(hostile_dir):
     # \x0b, \x0c and \x1c are line breaks to str.splitlines() but not to an editor: line 2 is line 2
     good = "Car 0.00 0 1.85 387.63 181.54 423.81 203.12 1.67 1.87 3.69 -16.53 2.39 58.49 1.57"
-    path = _write(hostile_dir, "vt.txt", f"{good}\x0b\x0c\x1c\r\nCar 1 2\n".encode())
+    path = write_file(hostile_dir, "vt.txt", f"{good}\x0b\x0c\x1c\r\nCar 1 2\n".encode())
     with pytest.raises(BadInput) as ei:
         read_labels(path)
     assert ei.value.line == 2
-    assert len(read_labels(_write(hostile_dir, "vt ok.txt", f"{good}\x0b\n{good}\n".encode()))) == 2
+    assert len(read_labels(write_file(hostile_dir, "vt ok.txt", f"{good}\x0b\n{good}\n".encode()))) == 2
     with pytest.raises(BadInput) as ei:
-        read_split_file(_write(hostile_dir, "vt split.txt", b"1\x0b\x0c\nn\n"))
+        read_split_file(write_file(hostile_dir, "vt split.txt", b"1\x0b\x0c\nn\n"))
     assert ei.value.line == 2

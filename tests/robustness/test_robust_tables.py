@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from hostile import FUZZ, SUITE, check_outcome, hostile_bytes, hostile_text
+from hostile import FUZZ, SUITE, check_outcome, hostile_bytes, hostile_text, write_file
 from kitti_affordance.errors import BadInput
 from kitti_affordance.eval.score import read_predictions, read_targets
 from kitti_affordance.samples import SampleSet, read_meta
@@ -39,12 +39,6 @@ def hostile_dir(tmp_path_factory) -> Path:
     return d
 
 
-def _write(folder: Path, name: str, data: bytes) -> Path:
-    path = folder / name
-    path.write_bytes(data)
-    return path
-
-
 def _table_is_sane(df: pd.DataFrame, fully_visible: bool) -> None:
     assert df["zone"].isin(["left", "central", "right"]).all()
     assert df["present"].dtype == bool
@@ -59,7 +53,7 @@ def _table_is_sane(df: pd.DataFrame, fully_visible: bool) -> None:
 
 def _targets_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text(TARGETS, sep=","))
-    path = _write(hostile_dir, "frame targets ü.csv", raw)
+    path = write_file(hostile_dir, "frame targets ü.csv", raw)
     df, _ = check_outcome(read_targets, path, raw)
     if df is not None:
         _table_is_sane(df, True)
@@ -67,7 +61,7 @@ def _targets_property(hostile_dir: Path, data: st.DataObject) -> None:
 
 def _predictions_property(hostile_dir: Path, data: st.DataObject) -> None:
     raw = data.draw(hostile_text(PREDICTIONS, sep=","))
-    path = _write(hostile_dir, "predictions ü.csv", raw)
+    path = write_file(hostile_dir, "predictions ü.csv", raw)
     df, _ = check_outcome(read_predictions, path, raw)
     if df is not None:
         _table_is_sane(df, False)
@@ -80,11 +74,11 @@ test_predictions_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_pre
 
 
 def test_valid_tables_parse_to_the_written_values(hostile_dir):
-    t = read_targets(_write(hostile_dir, "t.csv", TARGETS.replace("\n", "\r\n").encode()))
+    t = read_targets(write_file(hostile_dir, "t.csv", TARGETS.replace("\n", "\r\n").encode()))
     assert t["present"].tolist() == [True, False, True, False, True, False]
     assert t["x"].iloc[0] == -4.2 and t["y"].iloc[4] == 9.75
     assert t["fully_visible"].tolist()[:3] == [True, False, False]
-    p = read_predictions(_write(hostile_dir, "p.csv", PREDICTIONS.encode("utf-8-sig")))
+    p = read_predictions(write_file(hostile_dir, "p.csv", PREDICTIONS.encode("utf-8-sig")))
     assert p["frame_id"].iloc[2] == "000001"  # "1" is padded to KITTI's six digits
 
 
@@ -98,7 +92,7 @@ def test_valid_tables_parse_to_the_written_values(hostile_dir):
 ])
 def test_bad_row_is_named_by_its_line_even_after_blank_lines(hostile_dir, bad_row, problem):
     # lines: 1 header, 2-7 rows, 8 blank, 9 blank, 10 the bad row
-    path = _write(hostile_dir, "bad targets.csv", (TARGETS + "\n\n" + bad_row + "\n").encode())
+    path = write_file(hostile_dir, "bad targets.csv", (TARGETS + "\n\n" + bad_row + "\n").encode())
     with pytest.raises(BadInput, match=problem) as ei:
         read_targets(path)
     assert ei.value.line == 10
@@ -110,13 +104,13 @@ def test_bad_row_is_named_by_its_line_even_after_blank_lines(hostile_dir, bad_ro
     ('frame_id,zone,present,x,y\n"000001,left,0,,\n', "not a readable CSV|missing|zone"),
 ])
 def test_unusable_prediction_files(hostile_dir, text, problem):
-    path = _write(hostile_dir, "unusable ü.csv", text.encode())
+    path = write_file(hostile_dir, "unusable ü.csv", text.encode())
     with pytest.raises(BadInput, match=problem):
         read_predictions(path)
 
 
 def test_table_paths_missing_folder_and_under_a_file(hostile_dir):
-    a_file = _write(hostile_dir, "plain ü", b"x")
+    a_file = write_file(hostile_dir, "plain ü", b"x")
     for read in (read_targets, read_predictions):
         for path in (hostile_dir / "missing.csv", hostile_dir, a_file / "predictions.csv"):
             with pytest.raises(BadInput) as ei:
@@ -133,7 +127,7 @@ def _meta_property(hostile_dir: Path, data: st.DataObject) -> None:
         [b"[]", b"null", b"3", b'"x"', b"{}", b'{"splits": 5}', b"NaN"]).flatmap(hostile_bytes))
     folder = hostile_dir / "prepared ü"
     folder.mkdir(exist_ok=True)
-    _write(folder, "meta.json", raw)
+    write_file(folder, "meta.json", raw)
     meta, _ = check_outcome(read_meta, folder, raw)
     if meta is not None:
         assert isinstance(meta, dict)
@@ -149,7 +143,7 @@ test_meta_hostile_long = pytest.mark.fuzz(FUZZ(given(data=st.data())(_meta_prope
 def test_read_meta_refuses_missing_folder_and_file(hostile_dir):
     with pytest.raises(BadInput, match="no meta.json"):
         read_meta(hostile_dir / "nothing here")
-    a_file = _write(hostile_dir, "a file not a folder", b"{}")
+    a_file = write_file(hostile_dir, "a file not a folder", b"{}")
     with pytest.raises(BadInput) as ei:
         read_meta(a_file)
     assert str(a_file) in str(ei.value)
