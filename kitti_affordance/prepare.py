@@ -314,8 +314,7 @@ def _assemble(out: Path, split_dir: Path, sets: dict[str, list[str]], augment_of
         ok = [f for f in members if f in results]
         counts["frames"][sname] = len(ok)
         for rname in RANGES:
-            _write_samples(out / "samples", rname, sname, ok, results)
-            idx = pd.read_parquet(out / "samples" / f"{rname}_{sname}.parquet")
+            idx = _write_samples(out / "samples", rname, sname, ok, results)
             counts["samples"][f"{rname}_{sname}"] = int(len(idx))
             unaug = idx[(idx.camera == 2) & (idx.mirror == 0)]
             counts["vehicles"][f"{rname}_{sname}"] = {z: int(unaug[f"present_{z}"].sum()) for z in ZONES}
@@ -330,7 +329,9 @@ def _assemble(out: Path, split_dir: Path, sets: dict[str, list[str]], augment_of
     }
 
 
-def _write_samples(folder: Path, rname: str, sname: str, frames: list[str], results: dict[str, Any]) -> None:
+def _write_samples(folder: Path, rname: str, sname: str, frames: list[str],
+                   results: dict[str, Any]) -> pd.DataFrame:
+    """Write ``<range>_<split>.npy`` and its Parquet index atomically; return the index."""
     n_img = sum(len(results[f]["samples"][rname]["images"]) for f in frames)
     npy = folder / f"{rname}_{sname}.npy"
     index_rows = []
@@ -357,3 +358,4 @@ def _write_samples(folder: Path, rname: str, sname: str, frames: list[str], resu
     for c in TARGET_COLUMNS:
         idx[c] = idx[c].astype("float32")
     write_parquet(folder / f"{rname}_{sname}.parquet", idx)
+    return idx
