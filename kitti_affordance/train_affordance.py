@@ -30,6 +30,7 @@ class AffordanceTrainConfig:
     kind: str = "affordance"  # affordance | reflex
     model: str = "small"  # paper | small
     width: float = 1.0
+    input_scale: float = 1.0  # small net: the 280×210 image is resized by this inside the net
     dropout: float = 0.3
     optimizer: str = "adam"
     lr: float = 0.001
@@ -73,7 +74,8 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
     val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split)
     if len(train_ds) == 0:
         raise BadInput(data_root, f"no samples in split {cfg.train_split!r}")
-    spec = AffordanceSpec(task=cfg.kind, model=cfg.model, width=cfg.width, dropout=cfg.dropout)
+    spec = AffordanceSpec(task=cfg.kind, model=cfg.model, width=cfg.width, dropout=cfg.dropout,
+                          input_scale=cfg.input_scale)
     try:
         net = build_affordance_net(spec)
     except ValueError as err:

@@ -48,7 +48,7 @@ def test_train_affordance_then_drive_convnet(collected, tmp_path):
     assert tuple(x.shape) == (3, 210, 280) and tuple(y.shape) == (13,)
     assert float(y.min()) >= 0.1 and float(y.max()) <= 0.9
     cfg = tmp_path / "aff.yaml"
-    cfg.write_text(yaml.safe_dump({"kind": "affordance", "model": "small", "width": 0.25, "iterations": 3,
+    cfg.write_text(yaml.safe_dump({"kind": "affordance", "model": "small", "width": 0.25, "input_scale": 0.5, "iterations": 3,
                                    "batch_size": 4, "val_every": 3, "log_every": 1, "device": "cpu"}))
     work = tmp_path / "work"
     assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(work)]) == 0

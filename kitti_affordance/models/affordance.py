@@ -8,7 +8,7 @@ and a predictor for the closed loop.
 
 Nets (``B×3×210×280`` RGB, uint8 scale): ``paper`` = AlexNet's 5 conv layers, then FC 4096,
 4096, 256, out (the paper's net); ``small`` = a light CPU net (5 strided BatchNorm conv layers,
-FC 256, out). A collected set (``collect_driving``) holds ``images.npy`` (N×210×280×3 uint8)
+FC 256, out; ``input_scale`` resizes the image inside it first). A collected set (``collect_driving``) holds ``images.npy`` (N×210×280×3 uint8)
 and ``labels.parquet`` (``split``, the 13 indicators in physical units, ``steer``).
 """
 
@@ -50,6 +50,7 @@ class AffordanceSpec:
     model: str = "small"  # paper | small
     width: float = 1.0
     dropout: float = 0.5
+    input_scale: float = 1.0  # the 280×210 image is resized by this inside the net (small only)
 
     @property
     def out_dim(self) -> int:
@@ -57,8 +58,19 @@ class AffordanceSpec:
 
 
 class _Norm(nn.Module):
+    """uint8-scale RGB → [−1, 1], optionally resized by ``input_scale`` (antialiased bilinear)."""
+
+    def __init__(self, input_scale: float = 1.0) -> None:
+        super().__init__()
+        self.size = (max(1, round(IMAGE_H * input_scale)), max(1, round(IMAGE_W * input_scale)))
+        self.resize = input_scale != 1.0
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return x.float() / 127.5 - 1.0
+        x = x.float()
+        if self.resize:
+            x = nn.functional.interpolate(x, size=self.size, mode="bilinear", antialias=True,
+                                          align_corners=False)
+        return x / 127.5 - 1.0
 
 
 class PaperAffordanceNet(nn.Module):
@@ -89,10 +101,11 @@ class PaperAffordanceNet(nn.Module):
 class SmallAffordanceNet(nn.Module):
     """A light CPU net: 5 strided conv–BN–ReLU layers, FC 256, ``out_dim``."""
 
-    def __init__(self, out_dim: int = 13, width: float = 1.0, dropout: float = 0.3) -> None:
+    def __init__(self, out_dim: int = 13, width: float = 1.0, dropout: float = 0.3,
+                 input_scale: float = 1.0) -> None:
         super().__init__()
         c = [max(8, int(round(k * width))) for k in (24, 32, 48, 64, 64)]
-        layers: list[nn.Module] = [_Norm()]
+        layers: list[nn.Module] = [_Norm(input_scale)]
         cin = 3
         for cout in c:
             layers += [nn.Conv2d(cin, cout, 3, stride=2, padding=1, bias=False),
@@ -115,9 +128,11 @@ def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
     if spec.task not in TASKS:
         raise ValueError(f"unknown task {spec.task!r}; known: {', '.join(TASKS)}")
     if spec.model == "paper":
+        if spec.input_scale != 1.0:
+            raise ValueError("input_scale applies to the small net only (the paper's net is 280×210)")
         return PaperAffordanceNet(spec.out_dim, spec.dropout)
     if spec.model == "small":
-        return SmallAffordanceNet(spec.out_dim, spec.width, spec.dropout)
+        return SmallAffordanceNet(spec.out_dim, spec.width, spec.dropout, spec.input_scale)
     raise ValueError(f"unknown affordance model {spec.model!r}; known: paper, small")
 
 
