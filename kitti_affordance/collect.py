@@ -9,11 +9,14 @@ it closes in on the car ahead (close approaches). Every ``test_every``-th episod
 road, drawn with textures, body shapes and colours that no *train* road uses (the paper holds
 out tracks and cars). Output folder: ``images.npy`` (N×210×280×3 uint8 RGB),
 ``labels.parquet`` (``episode``, ``split``, ``step``, the 13 indicators in physical units,
-``steer`` rad, ``speed`` m/s, ``n_lanes``, ``texture_id``), ``report.json``.
+``steer`` rad, ``speed`` m/s, ``n_lanes``, ``texture_id``, ``view_dtheta`` rad and
+``view_dd`` m: the augmentation's heading and lateral offsets, 0 for unchanged frames),
+``report.json``.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import logging
 import time
@@ -58,6 +61,29 @@ class CollectConfig:
     test_textures_mod: int = 8  # texture ids ≡ 7 (mod 8) are test-only
     test_shapes: tuple[int, ...] = (4,)  # coupe: test-only body shape
     test_colours: int = 4  # the last 4 palette colours are test-only
+    view_prob: float = 0.5  # share of recorded frames rendered from an offset pose (0: none)
+    view_angle: float = 0.3  # rad: heading offset uniform in ±this
+    view_shift: float = 1.2  # m: lateral offset uniform in ±this (kept on the road)
+
+
+def _offset_view(world: World, ctrl: Controller, renderer: Renderer, jitter: Jitter,
+                 rng: np.random.Generator, cfg: CollectConfig) -> tuple[np.ndarray, np.ndarray, float, float, float]:
+    """(image, indicators, steering, dθ, dd) of the host's pose turned by dθ and moved by dd
+    (road frame; the host is restored afterwards). The steering is what a copy of the
+    controller commands there, so the reflex labels steer back."""
+    st = world.host.state
+    theta, d = st.theta, st.d
+    dtheta = float(rng.uniform(-cfg.view_angle, cfg.view_angle))
+    half = 0.5 * world.host.params.width
+    dd = float(np.clip(d + rng.uniform(-cfg.view_shift, cfg.view_shift), half, world.road.width - half) - d)
+    st.theta, st.d = theta + dtheta, d + dd
+    try:
+        image = renderer.render(world.scene(), jitter, rng)
+        truth = world.indicators()
+        steer = copy.deepcopy(ctrl).step(truth, st.v).steer
+    finally:
+        st.theta, st.d = theta, d
+    return image, truth, steer, dtheta, dd
 
 
 def _episode_world(rng: np.random.Generator, ep: int, test: bool, cfg: CollectConfig,
@@ -124,11 +150,16 @@ def collect_driving(out: str | Path, frames: int, seed: int, config: CollectConf
             drift_left -= world.control_dt
             if step % cfg.record_every == 0 and len(rows) < frames:
                 k = len(rows)
-                images[k] = renderer.render(world.scene(), jitter, rng)
+                rec, rec_steer, dtheta, dd = truth, cmd.steer, 0.0, 0.0
+                if cfg.view_prob > 0 and rng.random() < cfg.view_prob:
+                    images[k], rec, rec_steer, dtheta, dd = _offset_view(world, ctrl, renderer, jitter, rng, cfg)
+                else:
+                    images[k] = renderer.render(world.scene(), jitter, rng)
                 row = {"episode": ep, "split": "test" if test else "train", "step": step}
-                row.update({n: float(truth[i]) for i, n in enumerate(NAMES)})
-                row.update({"steer": cmd.steer, "speed": world.host.state.v,
-                            "n_lanes": world.road.n_lanes, "texture_id": world.road.texture_id})
+                row.update({n: float(rec[i]) for i, n in enumerate(NAMES)})
+                row.update({"steer": rec_steer, "speed": world.host.state.v,
+                            "n_lanes": world.road.n_lanes, "texture_id": world.road.texture_id,
+                            "view_dtheta": dtheta, "view_dd": dd})
                 rows.append(row)
                 bar.update(1)
             info = world.step(steer, cmd.throttle, cmd.brake)

@@ -61,3 +61,44 @@ def test_train_affordance_then_drive_convnet(collected, tmp_path):
     # a reflex drive refuses an affordance checkpoint with one line, exit 2
     assert drive_main(["--perception", "reflex", "--checkpoint", str(work / "best.pt"), "--km", "0.03",
                        "--out", str(out), "--no-progress"]) == 2
+
+
+def test_offset_view_labels_the_turned_and_shifted_pose():
+    from kitti_affordance.collect import _offset_view
+    from kitti_affordance.control import Controller
+    from kitti_affordance.indicators import INDEX
+    from kitti_affordance.sim.camera import preset
+    from kitti_affordance.sim.render import Jitter, Renderer
+    from kitti_affordance.sim.road import Road, Section
+    from kitti_affordance.sim.traffic import Traffic, TrafficParams
+    from kitti_affordance.sim.vehicle import HostCar, HostState
+    from kitti_affordance.sim.world import World
+
+    road = Road(3, 3.6, (Section(3000.0, 0.0),))  # markings at d = 0, 3.6, 7.2, 10.8 m
+    host = HostCar(HostState(s=50.0, d=5.4, theta=0.0, v=20.0))  # centre of the middle lane
+    world = World(road, Traffic.populate(road, 50.0, 5.4, TrafficParams(density=0.0), np.random.default_rng(0)), host)
+    renderer = Renderer(preset("torcs"))
+    rng = np.random.default_rng(4)
+    plain = renderer.render(world.scene(), Jitter.draw(rng, 0.0), np.random.default_rng(1))
+    cfg = CollectConfig(view_angle=0.3, view_shift=1.2)
+    lim = 3.0 * 2.7 / 20.0 ** 2  # the controller's lateral-acceleration clip at 20 m/s
+    seen_in_lane = seen_on_marking = 0
+    for _ in range(12):
+        img, ind, steer, dth, dd = _offset_view(world, Controller(), renderer, Jitter.draw(rng, 0.0), rng, cfg)
+        assert abs(dth) <= 0.3 and abs(dd) <= 1.2
+        assert ind[INDEX["angle"]] == pytest.approx(-dth, abs=1e-9)  # angle = road − host heading
+        d = 5.4 + dd
+        if min(d - 3.6, 7.2 - d) >= 0.6:  # in lane: markings at host-right offsets d − d_marking
+            seen_in_lane += 1
+            assert ind[INDEX["toMarking_ML"]] == pytest.approx(d - 7.2, abs=1e-6)
+            assert ind[INDEX["toMarking_MR"]] == pytest.approx(d - 3.6, abs=1e-6)
+            # steerCmd = angle − dist_center/road_width (saturated at 0.08), clipped at lim
+            want = np.clip(-dth - np.clip(dd / 3.6, -0.08, 0.08), -lim, lim)
+            assert steer == pytest.approx(want, abs=1e-9)
+        if min(abs(d - 3.6), abs(d - 7.2)) <= 1.2:  # on a marking: the nearest one
+            seen_on_marking += 1
+            near = 3.6 if abs(d - 3.6) < abs(d - 7.2) else 7.2
+            assert ind[INDEX["toMarking_M"]] == pytest.approx(d - near, abs=1e-6)
+        assert world.host.state.d == 5.4 and world.host.state.theta == 0.0  # the drive is untouched
+        assert np.abs(img.astype(int) - plain).mean() > 1.0  # a different view
+    assert seen_in_lane and seen_on_marking
