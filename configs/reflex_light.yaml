@@ -1,6 +1,6 @@
 # train: the behaviour-reflex baseline (image -> steering) with the light CPU net of affordance_light.yaml
-# small net, half width, the 280x210 image resized to 140x105 inside the net (~110 ms an
-# iteration of 64 on 2 CPU cores; 6000 iterations ≈ 12 min). Recorded run: docs/results.md.
+# same data (collect_driving with viewpoint augmentation: its labels steer back); the 280x210
+# image resized to 140x105 inside the net. Recorded run: docs/results.md.
 kind: reflex
 model: small
 width: 0.5
