@@ -18,6 +18,7 @@ indicator inactive is scored at its sentinel, so missed states cost their full e
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import logging
 import time
 from dataclasses import dataclass
@@ -242,16 +243,39 @@ def gist_subset(labels: pd.DataFrame, cfg: GistBaselineConfig) -> np.ndarray:
     return idx
 
 
-def _gist_features(images: np.ndarray, idx: np.ndarray, cfg: GistBaselineConfig, progress: bool) -> np.ndarray:
+def _gist_features(images: np.ndarray, idx: np.ndarray, cfg: GistBaselineConfig, progress: bool,
+                   cache_dir: Path | None = None) -> np.ndarray:
+    """Whole GIST descriptors of rows ``idx``; with ``cache_dir``, kept there as
+    ``gist_<key>.npy`` (key: a hash of the descriptor settings, the rows and the images file's
+    size and time) so that gist-whole and gist-half, and reruns, compute them once."""
     from kitti_affordance.baselines.gist import GistParams, gist
 
     params = GistParams(size=cfg.size, n_scales=cfg.n_scales, n_orientations=cfg.n_orientations, grid=cfg.grid,
                         wavelength=cfg.wavelength, sigma_per_wavelength=cfg.sigma_per_wavelength,
                         prefilter_sigma=cfg.prefilter_sigma)
+    cache = None
+    if cache_dir is not None:
+        st = (cache_dir / "images.npy").stat()
+        h = hashlib.sha256(repr((dataclasses.astuple(params), st.st_size, st.st_mtime_ns)).encode())
+        h.update(np.ascontiguousarray(idx, dtype=np.int64).tobytes())
+        cache = cache_dir / ".cache" / f"gist_{h.hexdigest()[:16]}.npy"
+        if cache.exists():
+            try:
+                feats = np.load(cache)
+                if feats.shape == (len(idx), params.n_features):
+                    log.info("GIST of %d images read from %s", len(idx), cache)
+                    return feats
+            except (OSError, ValueError):
+                pass
+            log.warning("%s: unreadable or of the wrong shape, computing the descriptors again", cache)
     chunk = 512
     parts = [gist(np.asarray(images[idx[a:a + chunk]]), params)
              for a in tqdm(range(0, len(idx), chunk), desc="GIST", unit="chunk", disable=not progress)]
-    return np.concatenate(parts) if parts else np.zeros((0, params.n_features), np.float32)
+    feats = np.concatenate(parts) if parts else np.zeros((0, params.n_features), np.float32)
+    if cache is not None:
+        with atomic_path(cache) as tmp, open(tmp, "wb") as fh:
+            np.save(fh, feats)
+    return feats
 
 
 def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | None = None,
@@ -294,8 +318,8 @@ def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | 
         images, labels = _read_collected(data)
         tr = gist_subset(labels, cfg)
         te = np.flatnonzero(labels["split"].to_numpy() == "test")
-        whole_tr = _gist_features(images, tr, cfg, progress)
-        whole_te = _gist_features(images, te, cfg, progress)
+        whole_tr = _gist_features(images, tr, cfg, progress, cache_dir=data)
+        whole_te = _gist_features(images, te, cfg, progress, cache_dir=data)
         if kind == "gist-half":
             from kitti_affordance.baselines.gist import GistParams, half_descriptor
 

@@ -115,3 +115,27 @@ def test_unknown_data_folder_is_one_line_and_exit_2(tmp_path, capsys) -> None:
     assert rc == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nope" in err[0]
+
+
+def test_gist_descriptors_cached_once_for_whole_and_half(small_drive_set, tmp_path) -> None:
+    from kitti_affordance.baselines.gist import GistParams, gist
+
+    cfg = GistBaselineConfig(train_lanes=0, max_train=50)
+    cache = small_drive_set / ".cache"
+    evaluate_affordance_baseline("gist-whole", small_drive_set, tmp_path / "w", cfg, progress=False)
+    files = sorted(cache.glob("gist_*.npy"))
+    assert len(files) == 2  # the train subset and the test split
+    labels = pd.read_parquet(small_drive_set / "labels.parquet")
+    te = np.flatnonzero(labels["split"].to_numpy() == "test")
+    images = np.load(small_drive_set / "images.npy")
+    direct = gist(images[te], GistParams())  # the defaults of configs/gist.yaml
+    cached = [np.load(f) for f in files]
+    assert any(c.shape == direct.shape and np.allclose(c, direct, atol=1e-6) for c in cached)
+    mtimes = {f: f.stat().st_mtime_ns for f in files}
+    half = evaluate_affordance_baseline("gist-half", small_drive_set, tmp_path / "h", cfg, progress=False)
+    assert {f: f.stat().st_mtime_ns for f in files} == mtimes  # read, not recomputed
+    assert half["features"] == 256
+    for f in files:  # a damaged cache file is computed again, not trusted
+        f.write_bytes(b"not an npy file")
+    again = evaluate_affordance_baseline("gist-half", small_drive_set, tmp_path / "h2", cfg, progress=False)
+    assert again["mae"] == half["mae"]
