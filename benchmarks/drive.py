@@ -1,5 +1,5 @@
 """Closed-loop steps/s (run by hand): gt (no rendering), and render + affordance ConvNet
-inference (small and paper nets, untrained weights: the speed does not depend on them) on CPU,
+inference (small nets, the light one of configs/affordance_light.yaml among them, and the paper net; untrained weights: the speed does not depend on them) on CPU,
 batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; and the
 render alone.
 
@@ -51,14 +51,14 @@ def main() -> None:
     print(f"gt (no rendering): {r:.0f} steps/s = {r / 10:.1f}x real time at 10 Hz")
     r = run(max(50, args.steps // 3), None, render_only=True)
     print(f"render only (+ gt indicators): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    for model, width in (("small", 0.5), ("small", 1.0), ("paper", 1.0)):
-        spec = AffordanceSpec(task="affordance", model=model, width=width)
+    for model, width, scale in (("small", 0.5, 0.5), ("small", 0.5, 1.0), ("small", 1.0, 1.0), ("paper", 1.0, 1.0)):
+        spec = AffordanceSpec(task="affordance", model=model, width=width, input_scale=scale)
         for fmt in ("contiguous", "channels_last"):
             net = build_affordance_net(spec)
             if fmt == "channels_last":
                 net = net.to(memory_format=torch.channels_last)
             r = run(max(50, args.steps // 3), AffordancePredictor(net, spec))
-            print(f"render + {model} net (width {width}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+            print(f"render + {model} net (width {width}, input_scale {scale}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
 
 if __name__ == "__main__":
