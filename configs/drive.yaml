@@ -10,3 +10,4 @@ camera: torcs                # 280x210, the affordance net's view
 max_sim_s_per_km: 600.0
 device: cpu
 video_every: 1
+angle_smoothing: 0.0         # convnet: EMA weight of the previous `angle` estimate (0: none; docs/driving.md)

@@ -48,6 +48,18 @@ class DriveConfig:
     max_sim_s_per_km: float = 600.0  # give up (and report) when this slow
     device: str = "cpu"
     video_every: int = 1  # write every n-th control step to the video
+    angle_smoothing: float = 0.0  # convnet: weight of the previous estimate in an EMA of `angle` (0: none)
+
+
+def smooth_angle(previous: float | None, estimate: np.ndarray, weight: float) -> np.ndarray:
+    """Indicators with ``angle`` (rad, index 0) replaced by the exponential moving average
+    ``weight·previous + (1 − weight)·angle``; the other 12 are left as they are (their values
+    jump between active values and sentinels when the host crosses a marking, so averaging
+    them would invent states). ``previous`` None: the estimate itself."""
+    out = np.array(estimate, dtype=float, copy=True)
+    if previous is not None and weight > 0:
+        out[0] = weight * previous + (1.0 - weight) * out[0]
+    return out
 
 
 def _true_lead(world: World) -> tuple[float, float]:
@@ -149,9 +161,13 @@ def drive(perception: str = "gt", checkpoint: Path | None = None, km: float = 0.
     min_gap, min_ttc = math.inf, math.inf
     bar = tqdm(total=round(target_m), unit="m", desc=f"drive {perception}", disable=not progress)
     step = 0
+    prev_angle: float | None = None
     while dist < target_m and step < max_steps:
         image = percept.image(world)
         est = percept.estimate(world, image)
+        if perception == "convnet" and cfg.angle_smoothing > 0:
+            est = smooth_angle(prev_angle, est, cfg.angle_smoothing)
+            prev_angle = float(est[0])
         v = world.host.state.v
         if perception == "reflex":
             cmd = ctrl.step(world_free_indicators(), v)  # speed law only: no cars, lane at centre

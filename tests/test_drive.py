@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -55,3 +56,22 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, needle):
     assert main(argv + ["--out", str(tmp_path / "d.json"), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
+
+
+def test_angle_smoothing_is_an_ema_of_angle_only():
+    from kitti_affordance.drive import smooth_angle
+
+    est = np.zeros(13)
+    est[1:] = np.arange(1, 13)  # the other indicators pass through untouched
+    prev = None
+    amps = []
+    for k in range(40):  # a ±0.03 rad alternating estimate (frame-to-frame net noise)
+        est[0] = 0.03 if k % 2 == 0 else -0.03
+        out = smooth_angle(prev, est, 0.5)
+        prev = float(out[0])
+        amps.append(abs(prev))
+        np.testing.assert_array_equal(out[1:], np.arange(1, 13))
+    # y = 0.5·y' + 0.5·x with x = ±A settles at ±A·(1 − w)/(1 + w) = ±A/3
+    assert amps[-1] == pytest.approx(0.01, abs=1e-9)
+    assert smooth_angle(None, est, 0.5)[0] == est[0]  # the first frame is taken as it is
+    assert smooth_angle(0.2, est, 0.0)[0] == est[0]  # weight 0: off
