@@ -6,8 +6,8 @@ density_max: 20.0           # traffic density drawn uniform in [0, this] cars/km
 drift_prob: 0.01            # per step: start a steering drift
 drift_steer: [0.01, 0.03]   # rad, either side
 drift_s: [1.0, 3.0]
-close_prob: 0.01            # per step: start a close approach
-close_factor: 2.0           # distances fed to the controller are multiplied by this
+close_prob: 0.03            # per step: start a close approach
+close_factor: 2.5           # distances fed to the controller are multiplied by this
 close_s: [3.0, 6.0]
 jitter: 0.5
 test_textures_mod: 8        # texture ids ≡ 7 (mod 8) are test-only
