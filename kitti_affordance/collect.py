@@ -54,8 +54,8 @@ class CollectConfig:
     drift_prob: float = 0.01  # per step: start a steering drift
     drift_steer: tuple[float, float] = (0.01, 0.03)  # rad, either side
     drift_s: tuple[float, float] = (1.0, 3.0)
-    close_prob: float = 0.01  # per step: start a close approach
-    close_factor: float = 2.0  # distances fed to the controller are multiplied by this
+    close_prob: float = 0.03  # per step: start a close approach
+    close_factor: float = 2.5  # distances fed to the controller are multiplied by this
     close_s: tuple[float, float] = (3.0, 6.0)
     jitter: float = 0.5
     test_textures_mod: int = 8  # texture ids ≡ 7 (mod 8) are test-only
