@@ -8,8 +8,9 @@ and a predictor for the closed loop.
 
 Nets (``B×3×210×280`` RGB, uint8 scale): ``paper`` = AlexNet's 5 conv layers, then FC 4096,
 4096, 256, out (the paper's net); ``small`` = a light CPU net (5 strided BatchNorm conv layers,
-FC 256, out; ``input_scale`` resizes the image inside it first). A collected set (``collect_driving``) holds ``images.npy`` (N×210×280×3 uint8)
-and ``labels.parquet`` (``split``, the 13 indicators in physical units, ``steer``).
+FC 256, out; ``input_scale`` resizes the image inside it first). A collected set
+(``collect_driving``) holds ``images.npy`` (N×210×280×3 uint8) and ``labels.parquet``
+(``split``, the 13 indicators in physical units, ``steer``).
 """
 
 from __future__ import annotations
