@@ -68,7 +68,7 @@ def test_offset_view_labels_the_turned_and_shifted_pose():
     from kitti_affordance.control import Controller
     from kitti_affordance.indicators import INDEX
     from kitti_affordance.sim.camera import preset
-    from kitti_affordance.sim.render import Jitter, Renderer
+    from kitti_affordance.sim.render import Renderer
     from kitti_affordance.sim.road import Road, Section
     from kitti_affordance.sim.traffic import Traffic, TrafficParams
     from kitti_affordance.sim.vehicle import HostCar, HostState
@@ -79,12 +79,12 @@ def test_offset_view_labels_the_turned_and_shifted_pose():
     world = World(road, Traffic.populate(road, 50.0, 5.4, TrafficParams(density=0.0), np.random.default_rng(0)), host)
     renderer = Renderer(preset("torcs"))
     rng = np.random.default_rng(4)
-    plain = renderer.render(world.scene(), Jitter.draw(rng, 0.0), np.random.default_rng(1))
+    plain = renderer.render(world.scene())  # no jitter, no noise: images compare exactly
     cfg = CollectConfig(view_angle=0.3, view_shift=1.2)
     lim = 3.0 * 2.7 / 20.0 ** 2  # the controller's lateral-acceleration clip at 20 m/s
     seen_in_lane = seen_on_marking = 0
     for _ in range(12):
-        img, ind, steer, dth, dd = _offset_view(world, Controller(), renderer, Jitter.draw(rng, 0.0), rng, cfg)
+        img, ind, steer, dth, dd = _offset_view(world, Controller(), renderer, None, rng, cfg)
         assert abs(dth) <= 0.3 and abs(dd) <= 1.2
         assert ind[INDEX["angle"]] == pytest.approx(-dth, abs=1e-9)  # angle = road − host heading
         d = 5.4 + dd
@@ -100,5 +100,9 @@ def test_offset_view_labels_the_turned_and_shifted_pose():
             near = 3.6 if abs(d - 3.6) < abs(d - 7.2) else 7.2
             assert ind[INDEX["toMarking_M"]] == pytest.approx(d - near, abs=1e-6)
         assert world.host.state.d == 5.4 and world.host.state.theta == 0.0  # the drive is untouched
-        assert np.abs(img.astype(int) - plain).mean() > 1.0  # a different view
+        # the image is the render of the stated pose, and not the host's own view
+        world.host.state.theta, world.host.state.d = dth, 5.4 + dd
+        np.testing.assert_array_equal(img, renderer.render(world.scene()))
+        world.host.state.theta, world.host.state.d = 0.0, 5.4
+        assert not np.array_equal(img, plain)
     assert seen_in_lane and seen_on_marking

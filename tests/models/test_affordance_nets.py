@@ -41,6 +41,9 @@ def test_checkpoint_keeps_input_scale(tmp_path):
     save_checkpoint(ckpt, {"format": CHECKPOINT_FORMAT, "model": net.state_dict(), "model_spec": spec_dict(spec)})
     pred, task = load_affordance_checkpoint(ckpt)
     assert task == "affordance" and pred.spec.input_scale == 0.5
-    img = np.full((2, 210, 280, 3), 90, np.uint8)
+    img = np.random.default_rng(1).integers(0, 256, (2, 210, 280, 3), dtype=np.uint8)
     out = pred.predict(img)
-    assert out.shape == (2, 13) and np.isfinite(out).all()
+    with torch.no_grad():  # the saved net's own outputs, denormalised by hand (dist_*: [0.1, 0.9] ↔ [0, 75] m)
+        raw = net.eval()(torch.from_numpy(img).permute(0, 3, 1, 2)).numpy()
+    assert out.shape == (2, 13)
+    np.testing.assert_allclose(out[:, 5], (raw[:, 5] - 0.1) / 0.8 * 75.0, rtol=1e-5, atol=1e-4)
