@@ -244,9 +244,9 @@ def gist_subset(labels: pd.DataFrame, cfg: GistBaselineConfig) -> np.ndarray:
 
 
 def _gist_features(images: np.ndarray, idx: np.ndarray, cfg: GistBaselineConfig, progress: bool,
-                   cache_dir: Path | None = None) -> np.ndarray:
-    """Whole GIST descriptors of rows ``idx``; with ``cache_dir``, kept there as
-    ``gist_<key>.npy`` (key: a hash of the descriptor settings, the rows and the images file's
+                   data_dir: Path | None = None) -> np.ndarray:
+    """Whole GIST descriptors of rows ``idx``; with ``data_dir`` (the set holding ``images``),
+    kept in its ``.cache/`` as ``gist_<key>.npy`` (key: a hash of the descriptor settings, the rows and the images file's
     size and time) so that gist-whole and gist-half, and reruns, compute them once."""
     from kitti_affordance.baselines.gist import GistParams, gist
 
@@ -254,11 +254,11 @@ def _gist_features(images: np.ndarray, idx: np.ndarray, cfg: GistBaselineConfig,
                         wavelength=cfg.wavelength, sigma_per_wavelength=cfg.sigma_per_wavelength,
                         prefilter_sigma=cfg.prefilter_sigma)
     cache = None
-    if cache_dir is not None:
-        st = (cache_dir / "images.npy").stat()
+    if data_dir is not None:
+        st = (data_dir / "images.npy").stat()
         h = hashlib.sha256(repr((dataclasses.astuple(params), st.st_size, st.st_mtime_ns)).encode())
         h.update(np.ascontiguousarray(idx, dtype=np.int64).tobytes())
-        cache = cache_dir / ".cache" / f"gist_{h.hexdigest()[:16]}.npy"
+        cache = data_dir / ".cache" / f"gist_{h.hexdigest()[:16]}.npy"
         if cache.exists():
             try:
                 feats = np.load(cache)
@@ -318,8 +318,8 @@ def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | 
         images, labels = _read_collected(data)
         tr = gist_subset(labels, cfg)
         te = np.flatnonzero(labels["split"].to_numpy() == "test")
-        whole_tr = _gist_features(images, tr, cfg, progress, cache_dir=data)
-        whole_te = _gist_features(images, te, cfg, progress, cache_dir=data)
+        whole_tr = _gist_features(images, tr, cfg, progress, data_dir=data)
+        whole_te = _gist_features(images, te, cfg, progress, data_dir=data)
         if kind == "gist-half":
             from kitti_affordance.baselines.gist import GistParams, half_descriptor
 

@@ -27,6 +27,7 @@ from torch.utils.data import Dataset
 
 from kitti_affordance.errors import BadInput
 from kitti_affordance.indicators import NAMES, denormalise, normalise
+from kitti_affordance.models.nets import resize_antialiased
 
 IMAGE_H, IMAGE_W = 210, 280
 TASKS = ("affordance", "reflex")
@@ -69,8 +70,7 @@ class _Norm(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         x = x.float()
         if self.resize:
-            x = nn.functional.interpolate(x, size=self.size, mode="bilinear", antialias=True,
-                                          align_corners=False)
+            x = resize_antialiased(x, self.size)
         return x / 127.5 - 1.0
 
 

@@ -52,6 +52,12 @@ def scaled_input_size(input_scale: float) -> tuple[int, int]:
     return max(1, round(INPUT_H * input_scale)), max(1, round(INPUT_W * input_scale))
 
 
+def resize_antialiased(x: torch.Tensor, size: tuple[int, int]) -> torch.Tensor:
+    """B×C×H×W float images resized to ``size`` (H, W) with antialiased bilinear filtering
+    (area-like when shrinking): the one resize of every net's input."""
+    return F.interpolate(x, size=size, mode="bilinear", antialias=True, align_corners=False)
+
+
 class InputNorm(nn.Module):
     """uint8-scale RGB → float, optional resize (area-like, antialiased bilinear), centred."""
 
@@ -63,7 +69,7 @@ class InputNorm(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         x = x.float() if x.dtype == torch.uint8 else x
         if self.resize:
-            x = F.interpolate(x, size=self.size, mode="bilinear", antialias=True, align_corners=False)
+            x = resize_antialiased(x, self.size)
         return (x / 255.0 - 0.5) / 0.25
 
 
