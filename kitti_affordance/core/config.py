@@ -67,10 +67,17 @@ class Allowed:
 
 
 def ranged(default: Any, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
-           hi_open: bool = False, increasing: bool = False) -> Any:
-    """A dataclass field with ``default`` that accepts ``lo ≤ value ≤ hi`` (``<`` where open)."""
-    return dataclasses.field(default=default, metadata={"allowed": Allowed(lo, hi, lo_open, hi_open,
-                                                                            increasing=increasing)})
+           hi_open: bool = False, increasing: bool = False, not_above: str | None = None,
+           below: str | None = None) -> Any:
+    """A dataclass field with ``default`` that accepts ``lo ≤ value ≤ hi`` (``<`` where open).
+
+    ``not_above`` / ``below`` name another field of the same config that this one must not exceed
+    (``≤``) / must stay under (``<``): a cross-field rule such as ``speed_min ≤ speed_max``.
+    """
+    metadata: dict[str, Any] = {"allowed": Allowed(lo, hi, lo_open, hi_open, increasing=increasing)}
+    if not_above is not None or below is not None:
+        metadata["ordered"] = (below, True) if below is not None else (not_above, False)
+    return dataclasses.field(default=default, metadata=metadata)
 
 
 def positive(default: Any, **kw: Any) -> Any:
@@ -109,6 +116,18 @@ def _check_allowed(src: Path, cls: type, values: dict[str, Any]) -> None:
         allowed = allowed_of(cls, key)
         if allowed is not None and not allowed.admits(value):
             raise BadInput(src, f"key {key!r}: {value!r} is out of range (allowed: {allowed.describe()})")
+
+
+def _check_ordered(src: Path, config: Any) -> None:
+    """The cross-field rules of :func:`ranged` (``not_above`` / ``below``) on a built config."""
+    for f in dataclasses.fields(config):
+        if "ordered" not in f.metadata:
+            continue
+        other, strict = f.metadata["ordered"]
+        value, limit = getattr(config, f.name), getattr(config, other)
+        if value > limit or (strict and value == limit):
+            raise BadInput(src, f"key {f.name!r}: {value!r} is {'not below' if strict else 'above'} key "
+                                f"{other!r} ({limit!r}) (allowed: {f.name} {'<' if strict else '≤'} {other})")
 
 
 # ----------------------------------------------------------------------------- reading
@@ -213,6 +232,8 @@ def config_from_mapping(data: dict[str, Any], cls: type[T], path: str | Path | N
             values[k] = v
     _check_allowed(src, cls, values)
     try:
-        return cls(**values)
+        config = cls(**values)
     except (TypeError, ValueError) as err:
         raise BadInput(src, str(err)) from None
+    _check_ordered(src, config)
+    return config

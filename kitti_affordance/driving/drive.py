@@ -42,7 +42,7 @@ class DriveConfig:
 
     n_lanes: int = at_least(3, 1)
     traffic_density: float = at_least(12.0, 0)  # cars per km per lane around the host
-    traffic_speed_min_kmh: float = positive(40.0)
+    traffic_speed_min_kmh: float = positive(40.0, not_above="traffic_speed_max_kmh")
     traffic_speed_max_kmh: float = positive(62.0)
     start_speed_kmh: float = at_least(54.0, 0)
     control_hz: float = positive(10.0)
@@ -296,11 +296,14 @@ def _drive_one(perception: str, percept: _Perception, km: float, seed: int, out:
         writer = VideoWriter(Path(video), fps=cfg.control_hz / cfg.video_every)
     try:
         tally, step = _run_loop(world, ctrl, percept, cfg, km, writer, progress)
-    finally:
+    except BaseException:
         if writer is not None:
-            writer.close()
+            writer.discard()
+        raise
     result = tally.result(world, ctrl, seed, step)
     _write_drive(out, result, tally)
+    if writer is not None:  # after the drive's own files: a video that cannot be written loses only itself
+        writer.close()
     log.info("road %d (%s): drove %.2f km (%s): %d collisions, %d lane changes, %.1f km/h", seed,
              road_kind(seed), result["km"], perception, result["collisions"], result["lane_changes"],
              result["mean_speed_kmh"])

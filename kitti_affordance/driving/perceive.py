@@ -25,9 +25,10 @@ import pandas as pd
 
 from kitti_affordance.core.config import at_least, one_of, positive
 from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.fileio import atomic_path, check_output_dir, write_csv, write_report
+from kitti_affordance.core.fileio import check_output_dir, write_csv, write_report
 from kitti_affordance.core.indicators import NAMES
 from kitti_affordance.core.progress import progress_bar
+from kitti_affordance.driving.video import Mp4Writer
 from kitti_affordance.kitti.images import read_image
 from kitti_affordance.sim.camera import TORCS_SIZE
 
@@ -171,26 +172,6 @@ class _FrameStream:
             yield batch
 
 
-class _Mp4Writer:
-    """An mp4v video at ``path``, opened on the first frame (its size sets the video's)."""
-
-    def __init__(self, path: Path, fps: float, final_path: Path) -> None:
-        self.path, self.fps, self.final_path = path, fps, final_path
-        self.writer: cv2.VideoWriter | None = None
-
-    def write(self, rgb: np.ndarray) -> None:
-        if self.writer is None:
-            self.writer = cv2.VideoWriter(str(self.path), cv2.VideoWriter_fourcc(*"mp4v"), self.fps,
-                                          (rgb.shape[1], rgb.shape[0]))
-            if not self.writer.isOpened():
-                raise BadInput(self.final_path, "OpenCV cannot write an mp4v video here")
-        self.writer.write(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
-
-    def release(self) -> None:
-        if self.writer is not None:
-            self.writer.release()
-
-
 def _check_request(images: str | Path | None, video: str | Path | None, cfg: PerceiveConfig) -> None:
     if (images is None) == (video is None):
         raise BadInput(None, "give exactly one of --images DIR or --video FILE")
@@ -228,7 +209,7 @@ def _open_source(images: str | Path | None, video: str | Path | None,
 
 
 def _estimate_batch(model: Any, batch: list[tuple[str, np.ndarray, Region]], cfg: PerceiveConfig,
-                    writer: _Mp4Writer, first_row: int) -> list[dict[str, Any]]:
+                    writer: Mp4Writer, first_row: int) -> list[dict[str, Any]]:
     """Run the net on one batch, write the annotated frames; the batch's ``estimates.csv`` rows."""
     from kitti_affordance.driving.nets import IMAGE_H, IMAGE_W
 
@@ -244,28 +225,17 @@ def _annotate_video(model: Any, stream: _FrameStream, total: int, fps: float, cf
                     video_path: Path, source_path: Path, progress: bool) -> list[dict[str, Any]]:
     """Estimate every frame of ``stream`` and write ``video_path`` atomically; the CSV rows."""
     rows: list[dict[str, Any]] = []
-    with atomic_path(video_path) as tmp:
-        tmp_mp4 = tmp.with_name(tmp.name + ".mp4")  # OpenCV picks the container from the suffix
-        writer = _Mp4Writer(tmp_mp4, fps, video_path)
-        bar = progress_bar(total=total or None, unit="frame", desc="perceive", disable=not progress)
-        complete = False
+    bar = progress_bar(total=total or None, unit="frame", desc="perceive", disable=not progress)
+    with Mp4Writer(video_path, fps) as writer:  # Ctrl-C, a full disk: no partial video left
         try:
             for batch in stream.batches():
                 rows += _estimate_batch(model, batch, cfg, writer, len(rows))
                 bar.update(len(batch))
-            complete = True
         finally:
             bar.close()
-            writer.release()
-            if not rows or not complete:  # nothing read, Ctrl-C, a full disk: no partial video left
-                tmp_mp4.unlink(missing_ok=True)
         if not rows:
+            writer.discard()
             raise BadInput(source_path, "no frame could be read")
-        try:
-            tmp_mp4.replace(tmp)
-        finally:
-            if tmp_mp4.exists():
-                tmp_mp4.unlink()
     return rows
 
 

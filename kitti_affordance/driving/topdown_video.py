@@ -8,14 +8,13 @@ as solid boxes (Frenet placement relative to the host), the cars that the indica
 
 from __future__ import annotations
 
-import os
-import weakref
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from kitti_affordance.core.indicators import DIST_CAP, INDEX, active_mask
+from kitti_affordance.driving.video import Mp4Writer
 
 SCALE = 3.0  # px per m
 VIEW_H, VIEW_W = 210, 120  # px: 70 m ahead of the host's bumper, 40 m wide
@@ -60,20 +59,13 @@ def topdown(world, estimates: np.ndarray | None) -> np.ndarray:
 
 
 class VideoWriter:
-    """Writes ``ego | top-down`` frames to an .mp4 (OpenCV, mp4v).
-
-    Frames go to a temporary ``.<name>.<pid>.video.tmp.mp4`` beside ``path`` that :meth:`close`
-    renames onto it; a run that stops before (Ctrl-C, an error) leaves no video: the temporary
-    file is removed when the writer is collected or the process exits.
-    """
+    """Writes ``ego | top-down`` frames to an .mp4 (:class:`~kitti_affordance.driving.video.Mp4Writer`:
+    atomic, checked at :meth:`close`); a run that stops before (Ctrl-C, an error) leaves no video."""
 
     def __init__(self, path: Path, fps: float = 10.0) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         self.fps = fps
-        self._w = None
-        self._tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.video.tmp.mp4")
-        weakref.finalize(self, self._tmp.unlink, missing_ok=True)
+        self._mp4 = Mp4Writer(self.path, fps)
 
     def add(self, ego: np.ndarray | None, world, estimates: np.ndarray | None) -> None:
         """Append one frame (``ego`` RGB image or None, the world, 13 estimated indicators or None)."""
@@ -83,13 +75,12 @@ class VideoWriter:
             frame = np.concatenate([ego, view], axis=1)
         else:
             frame = view
-        if self._w is None:
-            h, w = frame.shape[:2]
-            self._w = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*"mp4v"), self.fps, (w, h))
-        self._w.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
+        self._mp4.write(frame)
 
     def close(self) -> None:
-        """Finish the video and put it under its final name."""
-        if self._w is not None:
-            self._w.release()
-            os.replace(self._tmp, self.path)
+        """Finish the video and put it under its final name (BadInput when it is incomplete)."""
+        self._mp4.close()
+
+    def discard(self) -> None:
+        """Drop the video (a stopped run)."""
+        self._mp4.discard()

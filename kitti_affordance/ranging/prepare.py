@@ -62,7 +62,7 @@ TARGET_COLUMNS = ("x_left", "y_left", "x_central", "y_central", "x_right", "y_ri
 PRESENT_COLUMNS = ("present_left", "present_central", "present_right")
 FRAME_TARGET_COLUMNS = ("frame_id", "zone", "present", "x", "y", "fully_visible", "cls", "truncated",
                         "occluded", "num_lidar_points")
-PLANE_COLUMNS = ("frame_id", "a", "b", "c", "d", "inliers")
+PLANE_COLUMNS = ("frame_id", "a", "b", "c", "d", "inliers", "source")  # source: lidar | calibration | none
 _CACHE_VERSION = 2  # 2: augmented samples' targets in their own image geometry
 
 
@@ -146,7 +146,7 @@ def process_frame(folder: KittiFolder, frame_id: str, augment: bool, cfg: Prepar
     cams = [(2, frame.image_2)]
     if augment and cfg.use_image_3 and frame.has_image_3:
         cams.append((3, frame.image_3))
-    counts, plane, inliers, notes = _lidar_of(frame, objects, cfg)
+    counts, plane, inliers, source, notes = _lidar_of(frame, objects, cfg)
     xy = vehicle_positions_host(objects, calib)
     rows = frame_target_rows(frame_id, objects, xy, counts, cfg)
     ref_veh = reference_points_rect([o for o, v in zip(objects, vehicle_mask(objects, cfg.classes)) if v], calib)
@@ -165,28 +165,29 @@ def process_frame(folder: KittiFolder, frame_id: str, augment: bool, cfg: Prepar
                     continue
                 meta.append([ci, cam, mirror, *vals.tolist(), *present.tolist()])
         samples[rname] = {"images": images, "meta": np.array(meta, dtype=np.float64).reshape(-1, 12)}
-    return {"rows": rows, "plane": [frame_id, *plane.tolist(), int(inliers)], "samples": samples,
+    return {"rows": rows, "plane": [frame_id, *plane.tolist(), int(inliers), source], "samples": samples,
             "cameras": [c for c, _ in cams], "notes": notes}
 
 
 def _lidar_of(frame: KittiFrame, objects: list, cfg: PrepareConfig
-              ) -> tuple[np.ndarray | None, np.ndarray, int, list[dict[str, str]]]:
-    """LiDAR counts per object, the ground plane ``abcd`` (rect frame), its inlier count and the
-    frame's notes. No velodyne file: counts None, plane NaN (a set without LiDAR). An empty (0-byte)
-    or unreadable one: counts None, the calibration's plane (host z = 0, 0 inliers) and a note."""
+              ) -> tuple[np.ndarray | None, np.ndarray, int, str, list[dict[str, str]]]:
+    """LiDAR counts per object, the ground plane ``abcd`` (rect frame), its inlier count, where the
+    plane comes from and the frame's notes. No velodyne file: counts None, plane NaN, source
+    ``none`` (a set without LiDAR). An empty (0-byte) or unreadable one: counts None, the
+    calibration's plane (host z = 0, 0 inliers), source ``calibration`` and a note."""
     calib = frame.calib
     pts, problem = read_velodyne_if_any(frame.paths.velodyne)
     if problem is not None:
-        return None, calibration_ground_plane(calib), 0, [{
+        return None, calibration_ground_plane(calib), 0, "calibration", [{
             "frame_id": frame.frame_id, "file": str(frame.paths.velodyne),
             "reason": f"{problem}: no LiDAR counts; ground plane from the calibration (host z = 0)"}]
     if pts is None:
-        return None, np.full(4, np.nan), 0, []
+        return None, np.full(4, np.nan), 0, "none", []
     counts = count_points_in_boxes(pts, objects, calib)
     plane, inliers = fit_ground_plane(pts, calib, max_range_m=cfg.plane_max_range_m,
                                       distance_threshold_m=cfg.plane_distance_threshold_m,
                                       iterations=cfg.plane_iterations)
-    return counts, plane, inliers, []
+    return counts, plane, inliers, "lidar", []
 
 
 # ----------------------------------------------------------------------------- output arrays

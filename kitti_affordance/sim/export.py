@@ -72,7 +72,7 @@ class SyntheticConfig:
     split_cycle: tuple[str, ...] = ("train", "val", "test", "train", "train", "train", "val", "train", "train", "test")
     empty_fraction: float = fraction(0.08)
     lane_occupancy: float = fraction(0.85)
-    min_range: float = at_least(2.0, 0)
+    min_range: float = at_least(2.0, 0, below="max_range")
     max_range: float = positive(60.0)
     far_limit: float = positive(95.0)
     behind_probability: float = fraction(0.4)
@@ -95,8 +95,6 @@ class SyntheticConfig:
             raise ValueError(f"split_cycle must be a non-empty list of {SPLITS}, got {list(self.split_cycle)}")
         if self.frames_per_road < 1:
             raise ValueError("frames_per_road must be ≥ 1")
-        if not 0 <= self.min_range < self.max_range:
-            raise ValueError("need 0 ≤ min_range < max_range")
         if any(not 0 <= c < len(PALETTE) for c in self.held_out_colours):
             raise ValueError(f"held_out_colours must be palette indices 0–{len(PALETTE) - 1}")
         if any(not 0 <= s < len(SHAPES) for s in self.held_out_shapes):

@@ -35,7 +35,8 @@ def test_real_frames_end_to_end(kitti_sample, tmp_path):
     assert row.x == pytest.approx(3.2, abs=0.1)
     assert row.num_lidar_points > 20
     planes = pd.read_csv(tmp_path / "out" / "ground_planes.csv", dtype={"frame_id": str})
-    assert list(planes.columns) == ["frame_id", "a", "b", "c", "d", "inliers"]
+    assert list(planes.columns) == ["frame_id", "a", "b", "c", "d", "inliers", "source"]
+    assert set(planes["source"]) == {"lidar"}  # the sample frames all have a scan
     assert planes.d.between(1.5, 1.8).all()
     # no ImageSets: one unaugmented split "all"
     s = SampleSet(tmp_path / "out", "far", "all")
@@ -248,6 +249,7 @@ def test_empty_or_looping_lidar_is_reported_and_the_plane_falls_back_to_the_cali
     abcd = planes.loc["000000", ["a", "b", "c", "d"]].to_numpy(float)
     np.testing.assert_allclose(on_ground @ abcd[:3] + abcd[3], 0.0, atol=1e-6)
     assert abcd[1] < 0 and planes.loc["000000", "inliers"] == 0
+    assert planes.loc["000000", "source"] == "calibration" and planes.loc["000002", "source"] == "lidar"
     assert np.isfinite(planes.loc["000002", ["a", "b", "c", "d"]].to_numpy(float)).all()
     assert planes.loc["000002", "inliers"] > 1000  # the good frame still fits its own plane
     t = pd.read_csv(out / "frame_targets.csv", dtype={"frame_id": str})

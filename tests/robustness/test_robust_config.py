@@ -250,6 +250,31 @@ def test_range_messages_name_key_value_and_range(hostile_dir):
         load_config(path, TrainConfig, iterations=-5)
 
 
+def test_cross_field_rules_name_both_keys(hostile_dir):
+    """A pair of fields that must stay ordered (min ≤ max) is refused in one line naming both
+    keys and both values; an equal pair is allowed where the rule is ≤ and refused where it is <."""
+    from kitti_affordance.driving.drive import DriveConfig
+    from kitti_affordance.sim.export import SyntheticConfig
+
+    path = hostile_dir / "pairs ü.yaml"
+    path.write_text("traffic_speed_min_kmh: 70\n")  # the default max is 62 km/h
+    with pytest.raises(BadInput) as ei:
+        load_config(path, DriveConfig)
+    assert str(ei.value) == (f"{path}: key 'traffic_speed_min_kmh': 70.0 is above key 'traffic_speed_max_kmh' "
+                             "(62.0) (allowed: traffic_speed_min_kmh ≤ traffic_speed_max_kmh)")
+    path.write_text("traffic_speed_min_kmh: 50\ntraffic_speed_max_kmh: 50\n")
+    assert load_config(path, DriveConfig).traffic_speed_min_kmh == 50.0
+    # an override (a flag) is held to the rule too
+    path.write_text("")
+    with pytest.raises(BadInput, match="'traffic_speed_max_kmh': 30.0 is|key 'traffic_speed_min_kmh': 40.0 is above"):
+        load_config(path, DriveConfig, traffic_speed_max_kmh=30.0)
+    path.write_text("min_range: 60\nmax_range: 60\n")
+    with pytest.raises(BadInput) as ei:
+        load_config(path, SyntheticConfig)
+    assert str(ei.value) == (f"{path}: key 'min_range': 60.0 is not below key 'max_range' (60.0) "
+                             "(allowed: min_range < max_range)")
+
+
 @pytest.mark.parametrize("command, config, key", [
     ("collect_driving", "episode_steps: -5\n", "episode_steps"),  # looped forever
     ("collect_driving", "record_every: 0\n", "record_every"),  # divided by zero

@@ -11,6 +11,7 @@ process, and a rerun finishes the job.
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import signal
 import subprocess
@@ -193,7 +194,7 @@ def _run_interrupted(argv: list[str], ready) -> tuple[int, str]:
     return proc.returncode, err
 
 
-@pytest.mark.parametrize("name", ["make_synthetic_kitti", "collect_driving"])  # prepare_kitti: too quick to catch
+@pytest.mark.parametrize("name", ["make_synthetic_kitti", "collect_driving"])  # prepare_kitti: below
 def test_ctrl_c_with_pool_workers_is_one_line_and_exit_130(tmp_path, name):
     out = tmp_path / "out ü"
     if name == "collect_driving":
@@ -223,6 +224,49 @@ def test_ctrl_c_with_pool_workers_is_one_line_and_exit_130(tmp_path, name):
     assert leftovers(out) == [] and not (out / LOCK_NAME).exists()
     rerun = subprocess.run([sys.executable, "-m", *argv], capture_output=True, text=True, timeout=600)
     assert rerun.returncode == 0, rerun.stderr[-3000:]
+
+
+# prepare_kitti runs through 24 frames in about a second: the command is started through a
+# wrapper that makes each frame take 0.3 s (the forked workers inherit it), so that the terminal's
+# Ctrl-C lands while both workers are inside frames.
+_SLOW_PREPARE = """
+import sys, time
+from kitti_affordance.ranging import prepare
+real = prepare.process_frame
+def slow(*args, **kwargs):
+    time.sleep(0.3)
+    return real(*args, **kwargs)
+prepare.process_frame = slow
+from kitti_affordance.cli.prepare_kitti import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_in_prepare_kitti_with_pool_workers_is_one_line_and_resumes(tmp_path):
+    root, out = tmp_path / "kitti", tmp_path / "prep ü"
+    assert _main("make_synthetic_kitti")(["--out", str(root), "--frames", "24", "--seed", "1", "--workers", "1",
+                                         "--no-progress"]) == 0
+    argv = ["--root", str(root), "--out", str(out), "--workers", "2", "--no-progress"]
+    proc = subprocess.Popen([sys.executable, "-c", _SLOW_PREPARE, *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        journal = out / ".cache" / "done.jsonl"  # a line per finished frame
+        _interrupt_when(proc, lambda: journal.is_file() and journal.read_bytes().count(b"\n") >= 2)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err[-3000:]
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-3000:]
+    assert _error_lines(err, "prepare_kitti") == ["prepare_kitti: interrupted; rerun to resume"], err[-3000:]
+    assert leftovers(out) == [] and not (out / LOCK_NAME).exists()
+    assert not (out / "report.json").exists()  # the run did not finish: no final report
+    assert journal.read_bytes().count(b"\n") >= 2  # what was done is kept for the rerun
+    rerun = subprocess.run([sys.executable, "-m", "kitti_affordance.cli.prepare_kitti", *argv], capture_output=True,
+                           text=True, timeout=600)
+    assert rerun.returncode == 0, rerun.stderr[-3000:]
+    report = json.loads((out / "report.json").read_text())
+    assert report["frames_read"] + report["frames_skipped"] == report["frames_listed"] > 0
 
 
 def test_ctrl_c_while_train_draws_its_curve(tmp_path, prepared, monkeypatch, capsys):

@@ -1,0 +1,78 @@
+"""The checked, atomic .mp4 writer (drive videos, perceive): complete videos only, full disk = one line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2  # imported before the writer's module, as in the commands
+import numpy as np
+import pytest
+from full_disk import tiny_disk
+
+from kitti_affordance.core.errors import BadInput
+from kitti_affordance.driving.video import Mp4Writer
+
+
+def _frames(n: int, size: tuple[int, int] = (240, 320)) -> list[np.ndarray]:
+    rng = np.random.default_rng(0)
+    return [rng.integers(0, 256, (*size, 3), dtype=np.uint8) for _ in range(n)]
+
+
+def _decoded_frames(path: Path) -> int:
+    """Frames that OpenCV decodes from ``path`` one by one (not the container's count)."""
+    cap = cv2.VideoCapture(str(path))
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    cap.release()
+    return n
+
+
+def test_a_closed_video_holds_every_frame_and_no_temporary_file(tmp_path):
+    out = tmp_path / "v ü" / "drive.mp4"
+    with Mp4Writer(out, fps=10) as w:
+        for f in _frames(7, (48, 64)):
+            w.write(f)
+        assert not out.exists()  # nothing under the final name while writing
+    assert _decoded_frames(out) == 7
+    assert sorted(p.name for p in out.parent.iterdir()) == ["drive.mp4"]
+
+
+def test_an_exception_inside_the_block_leaves_no_video(tmp_path):
+    out = tmp_path / "drive.mp4"
+    with pytest.raises(KeyboardInterrupt), Mp4Writer(out, fps=10) as w:
+        for f in _frames(3, (48, 64)):
+            w.write(f)
+        raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_full_disk_is_one_line_naming_the_video_and_leaves_nothing(tmp_path, capfd):
+    disk = tmp_path / "disk"
+    with tiny_disk(disk, "256k"):
+        out = disk / "drive.mp4"
+        w = Mp4Writer(out, fps=10)
+        for f in _frames(60):  # ~60 × 20 kB of noise: far over 256 kB
+            w.write(f)
+        with pytest.raises(BadInput) as ei:
+            w.close()
+        line = str(ei.value)
+        assert line.startswith(f"{out}: cannot write (no space left on device") and "of 60 frames" in line, line
+        assert list(disk.iterdir()) == []
+    err = capfd.readouterr().err
+    assert "Failed to write frame" not in err and "moov atom" not in err, err
+
+
+def test_drive_into_a_full_disk_exits_2_with_one_line(tmp_path, capfd):
+    from kitti_affordance.cli import drive
+
+    disk = tmp_path / "disk"
+    with tiny_disk(disk, "64k"):
+        video = disk / "drive.mp4"
+        rc = drive.main(["--perception", "gt", "--km", "0.3", "--seed", "1", "--out", str(tmp_path / "d.json"),
+                         "--video", str(video), "--no-progress"])
+        err = [ln for ln in capfd.readouterr().err.splitlines() if ln.strip()]
+        assert rc == 2 and len(err) == 1, err
+        assert err[0].startswith(f"drive: error: {video}: cannot write (no space left on device"), err
+        assert list(disk.iterdir()) == []
+    assert (tmp_path / "d.json").is_file()  # the drive itself is kept
