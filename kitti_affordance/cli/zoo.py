@@ -98,14 +98,15 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
     ``<zoo>/<name>.yaml``; returns the card."""
     import yaml
 
+    from kitti_affordance.core.config import read_yaml_mapping
     from kitti_affordance.core.fileio import write_bytes, write_text
     from kitti_affordance.core.zoo import sha256_file
     from kitti_affordance.core.zoo import zoo_dir as package_zoo
 
     zoo = Path(zoo_dir) if zoo_dir is not None else package_zoo()
-    zoo.mkdir(parents=True, exist_ok=True)
+    given = read_yaml_mapping(card_path)  # a missing or broken card: one line naming it, nothing written
     src, report = _run_facts(Path(source))
-    given = yaml.safe_load(Path(card_path).read_text(encoding="utf-8")) or {}
+    zoo.mkdir(parents=True, exist_ok=True)
     if src.suffix == ".pt":
         from kitti_affordance.training.checkpoints import export_weights
 

@@ -1,53 +1,53 @@
 name: affordance
 file: affordance.pt
 kind: affordance
-description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) of configs/affordance_zoo.yaml
-  (= affordance_light.yaml''s net, fewer iterations). Trained on 1,000 collected frames on a heavily loaded
-  shared CPU: far below the docs/results.md record (6000 it. on 20k frames); expect poor closed-loop driving.'
+description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) of configs/affordance_light.yaml,
+  6000 iterations of 64 on 17,556 collected frames (roads disjoint from val and test), best.pt picked
+  on val. The default of drive --perception convnet and perceive. Table 1 on the test roads and a 200
+  km drive on the evaluation roads 1000-1009 are in docs/results.md (15 collisions in 200 km: not yet
+  the paper''s standard).'
 data:
-  command: collect_driving --out driving --frames 1400 --seed 22 --config configs/collect_driving.yaml
-  seed: 22
+  command: collect_driving --out drv --frames 25000 --seed 31 --workers 1 (configs/collect_driving.yaml)
+  seed: 31
   frames:
-    train: 1000
-    val: 200
-    test: 200
-  roads:
-    train:
-    - 0
-    - 1
-    - 2
-    - 5
-    - 6
-    val:
-    - 3
-    test:
-    - 4
+    train: 17556
+    val: 2600
+    test: 4844
+  roads: 'train 89 roads, val 13 (3, 13, ..., 123), test 25 (4, 9, 14, ...): collect report.json'
 training:
-  command: OMP_NUM_THREADS=1 nice -n 19 train affordance12.yaml --data driving --work-dir runs/affordance
-  config: affordance_zoo.yaml with max_minutes 12 (NAME12.yaml in the command)
-  machine: shared 2-core AMD EPYC VM (Linux, torch 2.15 CPU), 6 engineers' jobs running (load average
-    10-28), nice -n 19, OMP_NUM_THREADS=1
-  stopped: max_minutes 12 reached
-  run_config: 'max_minutes: 12 for this run (else configs/affordance_zoo.yaml)'
-  iterations: 26
-  minutes: 13.6
-  best_val: 17.968295024436276
+  command: OMP_NUM_THREADS=1 nice -n 19 train configs/affordance_light.yaml --data drv --work-dir aff
+  config: configs/affordance_light.yaml
+  machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
+    one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
+  iterations: 6000
+  minutes: 25.8
+  stopped: iterations done
+  best_val: 1.7623799837961753
 metrics:
   split: test
   values:
-    mae_angle: 0.2615310144337697
-    mae_toMarking_LL: 2.319773220452861
-    mae_toMarking_ML: 1.5938434012288596
-    mae_toMarking_MR: 1.5834184977843153
-    mae_dist_LL: 10.860993176105186
-    mae_dist_MM: 10.936845767577669
-    mae_toMarking_L: 3.151597985790511
-    mae_toMarking_M: 0.9590991843829342
-    mae_toMarking_R: 0.7319761161985029
-    mae_dist_L: 15.982165862637585
-    mae_dist_R: 12.444817095419708
-  note: 'Table 1 layout: MAE per indicator (angle rad, distances m) on the 200 test frames (road 4)'
-  command: evaluate --affordance runs/affordance/best.pt --data driving --split test --out eval/affordance
-code: main 5de73b0 (issue 14's collect_driving train/val/test roads) + i18 commit 6dbff6b
-size_bytes: 770045
-sha256: d75ec1f918c5e5a70eb0a896172c99c70e615162c916d4a75f0214e34d1e41b9
+    mae_angle: 0.0322
+    mae_toMarking_LL: 0.4474
+    mae_toMarking_ML: 0.1854
+    mae_toMarking_MR: 0.2061
+    mae_toMarking_RR: 0.4411
+    mae_dist_LL: 8.6999
+    mae_dist_MM: 6.3731
+    mae_dist_RR: 8.6545
+    mae_toMarking_L: 1.162
+    mae_toMarking_M: 0.6638
+    mae_toMarking_R: 0.8937
+    mae_dist_L: 17.7307
+    mae_dist_R: 16.2595
+    drive_km: 200.0
+    drive_collisions: 15
+    drive_collisions_per_100km: 7.5
+    drive_offroad_s: 0.0
+  note: Table 1 layout (angle rad, the rest m) on the 4,844 test frames (25 test roads); drive on evaluation
+    roads 1000-1009, 20 km each
+  command: evaluate --affordance aff/best.pt --data drv --out eval_aff; drive --perception convnet --checkpoint
+    aff/best.pt --km 20 --seeds 1000-1009 --out drive_cnn/drive.json
+code: main 32668ee (each step imports the code of main when it starts; later steps with 48da95b / a57c86d,
+  which change videos, config cross-field checks and docs only)
+size_bytes: 769085
+sha256: c5cceee57c02d05027d785d512347b3ad3ef744fb1811f17acba7956c8fb02eb

@@ -1,47 +1,40 @@
 name: far
 file: far.pt
 kind: far
-description: 'The light CPU far-range ConvNet (small net, width 0.5, input_scale 0.5) of configs/far_light.yaml.
-  Trained on a small synthetic set on a heavily loaded shared CPU: far below the docs/results.md record
-  (4000 it. on 2992 train frames); retrain with configs/far_light.yaml on a bigger set when a quiet machine
-  or GPU is at hand.'
+description: 'The light CPU far-range ConvNet (small net, width 0.5, input_scale 0.5) of configs/far_light.yaml
+  with 4000 iterations, on the 3,000 train frames of the seed-11 synthetic set (12,000 samples: image_2
+  + image_3, each mirrored, labels exact for each image), best.pt picked on val. Fused with zoo:near:
+  Table 4 in docs/results.md.'
 data:
-  command: 'make_synthetic_kitti --out synth --frames 2710 --seed 11 --workers 2; prepare_kitti --root
-    synth --out prepared --workers 2 --split-file train=train600.txt --split-file val=val600.txt --split-file
-    test=test600.txt (the ids < 600 of synth/ImageSets/{train,val,test}.txt: 360 / 120 / 120 frames, whole
-    roads of 10 frames)'
+  command: make_synthetic_kitti --out synth --frames 5000 --seed 11 --workers 1; prepare_kitti --root
+    synth --out prepared --workers 1
   seed: 11
   frames:
-    train: 360
-    val: 120
-    test: 120
-  prepare_version: main 5de73b0 + i18 commit 6dbff6b (progress lines, TensorBoard), before issue 14's
-    prepare changes (mirror/image_3 label geometry, testing/ folder) landed
+    train: 3000
+    val: 1000
+    test: 1000
 training:
-  command: OMP_NUM_THREADS=1 nice -n 19 train far12.yaml --data prepared --work-dir runs/far
-  config: far_light.yaml with max_minutes 12 (NAME12.yaml in the command)
-  machine: shared 2-core AMD EPYC VM (Linux, torch 2.15 CPU), 6 engineers' jobs running (load average
-    10-28), nice -n 19, OMP_NUM_THREADS=1
-  stopped: max_minutes 12 reached
-  run_config: 'max_minutes: 12 for this run (else configs/far_light.yaml)'
-  iterations: 27
-  minutes: 13.2
-  best_val: 6.262563705444336
+  command: OMP_NUM_THREADS=1 nice -n 19 train far4k.yaml --data prepared --work-dir far
+  config: configs/far_light.yaml with iterations 4000, val_every 500, workers 0, max_minutes 40
+  machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
+    one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
+  iterations: 4000
+  minutes: 18.2
+  stopped: iterations done
+  best_val: 0.7774006128311157
 metrics:
   split: test
   values:
-    fused_d: 24.49925332448913
-    fused_y: 24.39613198847262
-    fused_x: 1.944037175792507
-    fused_d_no_fp: 11.688305869025333
-    fused_n: 347
-    fused_n_no_fp: 116
-    far_val_mae_m: 6.262563705444336
-  note: 'fused_*: the near+far pair (zoo:near + zoo:far) in the paper''s Table 4 scoring on the 120 test
-    frames of the seed-11 set (m); far_val_mae_m: this net''s 6 outputs on the 120 val frames'
-  command: evaluate --data prepared --near runs/near/best.pt --far runs/far/best.pt --split test --out
-    eval/convnet
-code: main 5de73b0 + i18 commit 6dbff6b (progress lines, TensorBoard), before issue 14's prepare changes
-  (mirror/image_3 label geometry, testing/ folder) landed
-size_bytes: 1149365
-sha256: 39e77ba75ca094f6779bde9d93c1572ff372b67e40fec1ae30a0f0d70de92f6b
+    fused_d: 0.4969
+    fused_y: 0.4402
+    fused_x: 0.156
+    fused_d_no_fp: 1.3743
+    fused_n: 2883
+    fused_n_no_fp: 991
+  note: 'fused_*: zoo:near + zoo:far in the paper''s Table 4 scoring on the 1,000 test frames of the seed-11
+    set (m)'
+  command: evaluate --data prepared --near near/best.pt --far far/best.pt --out eval/convnet
+code: main 32668ee (each step imports the code of main when it starts; later steps with 48da95b / a57c86d,
+  which change videos, config cross-field checks and docs only)
+size_bytes: 1148597
+sha256: 94810c18bf9d0ea30eb90b45c4d87786dc78ac818b38893d56fb3ff3c2deb379

@@ -1,47 +1,40 @@
 name: near
 file: near.pt
 kind: near
-description: 'The light CPU near-range ConvNet (small net, width 0.5, input_scale 0.5) of configs/near_light.yaml.
-  Trained on a small synthetic set on a heavily loaded shared CPU: far below the docs/results.md record
-  (4000 it. on 2992 train frames); retrain with configs/near_light.yaml on a bigger set when a quiet machine
-  or GPU is at hand.'
+description: 'The light CPU near-range ConvNet (small net, width 0.5, input_scale 0.5) of configs/near_light.yaml
+  with 4000 iterations, on the 3,000 train frames of the seed-11 synthetic set (12,000 samples: image_2
+  + image_3, each mirrored, labels exact for each image), best.pt picked on val. Fused with zoo:far: Table
+  4 in docs/results.md.'
 data:
-  command: 'make_synthetic_kitti --out synth --frames 2710 --seed 11 --workers 2; prepare_kitti --root
-    synth --out prepared --workers 2 --split-file train=train600.txt --split-file val=val600.txt --split-file
-    test=test600.txt (the ids < 600 of synth/ImageSets/{train,val,test}.txt: 360 / 120 / 120 frames, whole
-    roads of 10 frames)'
+  command: make_synthetic_kitti --out synth --frames 5000 --seed 11 --workers 1; prepare_kitti --root
+    synth --out prepared --workers 1
   seed: 11
   frames:
-    train: 360
-    val: 120
-    test: 120
-  prepare_version: main 5de73b0 + i18 commit 6dbff6b (progress lines, TensorBoard), before issue 14's
-    prepare changes (mirror/image_3 label geometry, testing/ folder) landed
+    train: 3000
+    val: 1000
+    test: 1000
 training:
-  command: OMP_NUM_THREADS=1 nice -n 19 train near12.yaml --data prepared --work-dir runs/near
-  config: near_light.yaml with max_minutes 12 (NAME12.yaml in the command)
-  machine: shared 2-core AMD EPYC VM (Linux, torch 2.15 CPU), 6 engineers' jobs running (load average
-    10-28), nice -n 19, OMP_NUM_THREADS=1
-  stopped: max_minutes 12 reached
-  run_config: 'max_minutes: 12 for this run (else configs/near_light.yaml)'
-  iterations: 26
-  minutes: 13.3
-  best_val: 3.936657667160034
+  command: OMP_NUM_THREADS=1 nice -n 19 train near4k.yaml --data prepared --work-dir near
+  config: configs/near_light.yaml with iterations 4000, val_every 500, workers 0, max_minutes 40
+  machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
+    one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
+  iterations: 4000
+  minutes: 16.6
+  stopped: iterations done
+  best_val: 0.1840987354516983
 metrics:
   split: test
   values:
-    fused_d: 24.49925332448913
-    fused_y: 24.39613198847262
-    fused_x: 1.944037175792507
-    fused_d_no_fp: 11.688305869025333
-    fused_n: 347
-    fused_n_no_fp: 116
-    near_val_mae_m: 3.936657667160034
-  note: 'fused_*: the near+far pair (zoo:near + zoo:far) in the paper''s Table 4 scoring on the 120 test
-    frames of the seed-11 set (m); near_val_mae_m: this net''s 6 outputs on the 120 val frames'
-  command: evaluate --data prepared --near runs/near/best.pt --far runs/far/best.pt --split test --out
-    eval/convnet
-code: main 5de73b0 + i18 commit 6dbff6b (progress lines, TensorBoard), before issue 14's prepare changes
-  (mirror/image_3 label geometry, testing/ folder) landed
-size_bytes: 1149429
-sha256: db367ce2889240f46068696c9675ce061a025c6a5c3837fbbac4cc80f275c76f
+    fused_d: 0.4969
+    fused_y: 0.4402
+    fused_x: 0.156
+    fused_d_no_fp: 1.3743
+    fused_n: 2883
+    fused_n_no_fp: 991
+  note: 'fused_*: zoo:near + zoo:far in the paper''s Table 4 scoring on the 1,000 test frames of the seed-11
+    set (m)'
+  command: evaluate --data prepared --near near/best.pt --far far/best.pt --out eval/convnet
+code: main 32668ee (each step imports the code of main when it starts; later steps with 48da95b / a57c86d,
+  which change videos, config cross-field checks and docs only)
+size_bytes: 1148597
+sha256: 36538d08a2623f0d0d15bfc4f226d7291c44fdabf59705d56eb1c9f312a1b43d

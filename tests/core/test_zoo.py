@@ -136,6 +136,20 @@ def test_zoo_add_ships_a_run_with_its_card(tmp_path: Path) -> None:
     assert shipped.stat().st_size < (tmp_path / "W" / "best.pt").stat().st_size
 
 
+def test_zoo_add_with_a_broken_card_is_one_line_and_ships_nothing(tmp_path: Path, capsys) -> None:
+    from kitti_affordance.cli.zoo import main
+
+    run = tmp_path / "W"
+    run.mkdir()
+    (run / "best.pt").write_bytes(b"never read")  # the card is read first
+    card = tmp_path / "card ü.yaml"
+    card.write_text("training:\n  machine: 'a developer's tests'\n")  # an apostrophe inside quotes
+    rc = main(["add", "tiny", "--from", str(run), "--card", str(card), "--zoo-dir", str(tmp_path / "zoo")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and err[0].startswith(f"zoo: error: {card}:2: not valid YAML"), err
+    assert not (tmp_path / "zoo").exists() or not any((tmp_path / "zoo").iterdir())
+
+
 def test_the_zoo_is_package_data() -> None:
     import tomllib
 
