@@ -116,6 +116,152 @@ def _ground_model(ground: str) -> str:
     return ground
 
 
+@dataclass
+class _Run:
+    """What one baseline run reads and how it locates boxes (built by :func:`_plan_run`)."""
+
+    data: Path
+    out: Path
+    cfg: BaselineConfig
+    cfg_path: Path
+    source: str  # hog | oracle | detections
+    ground: str
+    split: str
+    root: Path
+    folder: KittiFolder
+    frames: list[str]
+    targets: pd.DataFrame
+    det_dir: Path | None = None
+    dpm: DPMModel | None = None
+    model_path: Path | None = None
+    band: GroundBand | None = None
+    planes: dict[str, np.ndarray] | None = None
+    svr: Any = None
+    svr_stats: dict[str, Any] | None = None
+
+
+def _box_source(detector: str | None, detections: str | Path | None) -> tuple[str, Path | None]:
+    """(``hog`` | ``oracle`` | ``detections``, the detections folder or None)."""
+    if detections is not None:
+        det_dir = Path(detections)
+        if not det_dir.is_dir():
+            raise BadInput(det_dir, "detections folder not found (expected <frame>.txt KITTI results)")
+        return "detections", det_dir
+    if detector in ("hog", "oracle", None):
+        return detector or "hog", None
+    raise BadInput(None, f"--detector must be hog or oracle (or give --detections), got {detector!r}")
+
+
+def _frames_of(data: Path, meta: dict[str, Any], split: str, targets: pd.DataFrame) -> list[str]:
+    """The ``split`` frames that have targets (BadInput when the split is unknown or has none)."""
+    splits = meta.get("splits", {})
+    if split not in splits:
+        raise BadInput(data / "meta.json", f"no split {split!r}; known: {', '.join(sorted(splits)) or 'none'}")
+    with_targets = set(targets["frame_id"])
+    frames = [f for f in splits[split] if f in with_targets]
+    if not frames:
+        raise BadInput(data / "frame_targets.csv", f"no targets for the {split} frames")
+    return frames
+
+
+def _plan_run(data: Path, out: Path, detector: str | None, detections: str | Path | None,
+              model: str | Path | None, ground: str, split: str | None, config: str | Path | None,
+              locate: str) -> _Run:
+    """Read the config, the prepared set's meta and targets, the detector and (``locate="svr"``)
+    fit the box → distance SVR on the train split's ground-truth boxes."""
+    cfg_path = Path(config) if config is not None else DEFAULT_CONFIG
+    cfg = load_config(cfg_path, BaselineConfig) if cfg_path.is_file() or config is not None else BaselineConfig()
+    ground = _ground_model(ground)
+    source, det_dir = _box_source(detector, detections)
+    meta = _read_meta(data)
+    split = evaluation_split(meta, split)[0]
+    root = split_root(meta, split)
+    targets = read_targets(data / "frame_targets.csv")
+    frames = _frames_of(data, meta, split, targets)
+    run = _Run(data, out, cfg, cfg_path, source, ground, split, root, KittiFolder(root), frames, targets, det_dir)
+    run.planes = _read_planes(data / "ground_planes.csv") if ground == "lidar" else {}
+    if source == "hog":
+        run.model_path = Path(model) if model is not None else (cfg_path.parent / cfg.model)
+        run.dpm = DPMModel.load(run.model_path)
+    run.band = GroundBand(cfg.camera_height_m, cfg.band_min_object_height_m, cfg.band_max_object_height_m,
+                          cfg.band_margin_px, cfg.band_margin_frac) if cfg.ground_band else None
+    if locate == "svr":
+        splits = meta.get("splits", {})
+        if "train" not in splits:
+            raise BadInput(data / "meta.json", "no 'train' split to fit the box → distance SVR on")
+        run.svr, run.svr_stats = train_box_regressor(KittiFolder(split_root(meta, "train")),
+                                                     [f for f in splits["train"] if f not in set(frames)])
+    return run
+
+
+def _frame_boxes(run: _Run, frame: Any, sweep_threshold: bool) -> tuple[np.ndarray, np.ndarray]:
+    """N×4 boxes (x1, y1, x2, y2 px) and N scores of one frame from the run's box source; the
+    DPM's detections are also written to ``out/detections/<frame>.txt``."""
+    cfg = run.cfg
+    if run.source == "oracle":
+        return _boxes_of(frame.labels, cfg.classes)
+    if run.source == "detections":
+        return _boxes_of(read_results(run.det_dir / f"{frame.frame_id}.txt"), cfg.classes)
+    d = detect(run.dpm, frame.image_2, threshold=min(cfg.score_threshold, cfg.sweep_min)
+               if sweep_threshold else cfg.score_threshold, nms_iou=cfg.nms_iou,
+               horizon_row=float(frame.calib.P2[1, 2]), band=run.band)
+    write_results(run.out / "detections" / f"{frame.frame_id}.txt", d, run.dpm.meta.get("cls", "Car"))
+    return d.boxes, d.scores
+
+
+def _locate(run: _Run, frame: Any, boxes: np.ndarray, flat: np.ndarray,
+            flat_fallback: list[str]) -> np.ndarray:
+    """N×2 host-frame (x, y) m of ``boxes``: the SVR's estimate, or the projection of each box's
+    bottom centre onto the run's ground model (a frame without a fitted plane: the flat one)."""
+    if run.svr is not None:
+        return run.svr.predict(boxes, frame.image_2.shape[:2])
+    calib = frame.calib
+    plane = velodyne_ground_plane(calib) if run.ground == "velodyne" else flat
+    if run.ground == "lidar":
+        p = run.planes.get(frame.frame_id)
+        if p is None or not np.all(np.isfinite(p)):
+            flat_fallback.append(frame.frame_id)
+        else:
+            plane = p
+    return project_boxes_host(boxes, calib, plane)
+
+
+def _locate_frames(run: _Run, sweep_threshold: bool, progress: bool
+                   ) -> tuple[dict[str, tuple[np.ndarray, np.ndarray]], list[dict[str, str]], list[str]]:
+    """Per frame id the located (x, y) and scores of its boxes; the skipped frames (file, reason)
+    and the frames that fell back to the flat ground."""
+    cache: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    skipped: list[dict[str, str]] = []
+    flat_fallback: list[str] = []
+    flat = flat_ground_plane(run.cfg.camera_height_m)
+    for fid in progress_bar(run.frames, desc=f"baseline {run.source}", unit="frame", disable=not progress):
+        frame = run.folder.frame(fid)
+        try:
+            boxes, scores = _frame_boxes(run, frame, sweep_threshold)
+        except BadInput as err:
+            if run.source == "detections" and err.path is not None and err.path.parent == run.det_dir:
+                raise  # a missing or bad results file is the user's input: stop and name it
+            log.warning("skipping frame %s: %s", fid, err)
+            skipped.append({"frame_id": fid, "file": str(err.path), "reason": err.problem})
+            continue
+        cache[fid] = (_locate(run, frame, boxes, flat, flat_fallback), scores)
+    return cache, skipped, flat_fallback
+
+
+def _threshold_sweep(run: _Run, scored_targets: pd.DataFrame,
+                     cache: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[dict[str, Any]]:
+    """Table 4's d and d\\FP at each score threshold of the config's sweep; writes ``out/sweep.csv``."""
+    cfg, sweep = run.cfg, []
+    for thr in np.arange(cfg.sweep_min, cfg.sweep_max + 1e-9, cfg.sweep_step):
+        m = score(scored_targets, _rows_at(cache, float(thr)), note_extra=False)
+        sweep.append({"threshold": round(float(thr), 6), "d": m["penalized"]["d"], "d_no_fp": m["no_fp"]["d"],
+                      "n": m["penalized"]["n"]})
+        log.info("threshold %.2f: d %.3f, d\\FP %s", thr, m["penalized"]["d"],
+                 "n/a" if m["no_fp"]["d"] is None else f"{m['no_fp']['d']:.3f}")
+    write_csv(run.out / "sweep.csv", pd.DataFrame(sweep))
+    return sweep
+
+
 def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = "hog",
                       detections: str | Path | None = None, model: str | Path | None = None,
                       ground: str = "camera", split: str | None = None, sweep_threshold: bool = False,
@@ -131,119 +277,46 @@ def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = 
     """
     t0 = time.time()
     data, out = Path(data), Path(out)
-    cfg_path = Path(config) if config is not None else DEFAULT_CONFIG
-    cfg = load_config(cfg_path, BaselineConfig) if cfg_path.is_file() or config is not None else BaselineConfig()
-    ground = _ground_model(ground)
-    if detections is not None:
-        source = "detections"
-        det_dir = Path(detections)
-        if not det_dir.is_dir():
-            raise BadInput(det_dir, "detections folder not found (expected <frame>.txt KITTI results)")
-    elif detector in ("hog", "oracle", None):
-        source = detector or "hog"
-    else:
-        raise BadInput(None, f"--detector must be hog or oracle (or give --detections), got {detector!r}")
-    meta = _read_meta(data)
-    split = evaluation_split(meta, split)[0]
-    root = split_root(meta, split)
-    folder = KittiFolder(root)
-    splits = meta.get("splits", {})
-    if split not in splits:
-        raise BadInput(data / "meta.json", f"no split {split!r}; known: {', '.join(sorted(splits)) or 'none'}")
-    targets = read_targets(data / "frame_targets.csv")
-    with_targets = set(targets["frame_id"])
-    frames = [f for f in splits[split] if f in with_targets]
-    if not frames:
-        raise BadInput(data / "frame_targets.csv", f"no targets for the {split} frames")
-    planes = _read_planes(data / "ground_planes.csv") if ground == "lidar" else {}
-    flat = flat_ground_plane(cfg.camera_height_m)
-
-    dpm = None
-    model_path = None
-    if source == "hog":
-        model_path = Path(model) if model is not None else (cfg_path.parent / cfg.model)
-        dpm = DPMModel.load(model_path)
-    band = GroundBand(cfg.camera_height_m, cfg.band_min_object_height_m, cfg.band_max_object_height_m,
-                      cfg.band_margin_px, cfg.band_margin_frac) if cfg.ground_band else None
-    svr, svr_stats = None, None
-    if locate == "svr":
-        if "train" not in splits:
-            raise BadInput(data / "meta.json", "no 'train' split to fit the box → distance SVR on")
-        svr, svr_stats = train_box_regressor(KittiFolder(split_root(meta, "train")),
-                                             [f for f in splits["train"] if f not in set(frames)])
+    run = _plan_run(data, out, detector, detections, model, ground, split, config, locate)
     out.mkdir(parents=True, exist_ok=True)
-    cache: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    skipped, flat_fallback = [], []
-    for fid in progress_bar(frames, desc=f"baseline {source}", unit="frame", disable=not progress):
-        frame = folder.frame(fid)
-        try:
-            calib = frame.calib
-            if source == "oracle":
-                boxes, scores = _boxes_of(frame.labels, cfg.classes)
-            elif source == "detections":
-                boxes, scores = _boxes_of(read_results(det_dir / f"{fid}.txt"), cfg.classes)
-            else:
-                d = detect(dpm, frame.image_2, threshold=min(cfg.score_threshold, cfg.sweep_min)
-                           if sweep_threshold else cfg.score_threshold, nms_iou=cfg.nms_iou,
-                           horizon_row=float(calib.P2[1, 2]), band=band)
-                write_results(out / "detections" / f"{fid}.txt", d, dpm.meta.get("cls", "Car"))
-                boxes, scores = d.boxes, d.scores
-        except BadInput as err:
-            if source == "detections" and err.path is not None and err.path.parent == det_dir:
-                raise  # a missing or bad results file is the user's input: stop and name it
-            log.warning("skipping frame %s: %s", fid, err)
-            skipped.append({"frame_id": fid, "file": str(err.path), "reason": err.problem})
-            continue
-        if svr is not None:
-            cache[fid] = (svr.predict(boxes, frame.image_2.shape[:2]), scores)
-            continue
-        plane = velodyne_ground_plane(calib) if ground == "velodyne" else flat
-        if ground == "lidar":
-            p = planes.get(fid)
-            if p is None or not np.all(np.isfinite(p)):
-                flat_fallback.append(fid)
-            else:
-                plane = p
-        cache[fid] = (project_boxes_host(boxes, calib, plane), scores)
+    cache, skipped, flat_fallback = _locate_frames(run, sweep_threshold, progress)
 
-    threshold = None if source == "oracle" else cfg.score_threshold
-    preds = _rows_at(cache, threshold)
-    write_csv(out / "predictions.csv", preds)
+    threshold = None if run.source == "oracle" else run.cfg.score_threshold
+    write_csv(out / "predictions.csv", _rows_at(cache, threshold))
     if method is None:  # the default name says where the boxes came from and which ground
-        method = {"hog": "DPM", "oracle": "Oracle boxes", "detections": "Detections"}[source]
-        method += " + SVR" if svr is not None else f" + Proj. ({ground} ground)"
+        method = {"hog": "DPM", "oracle": "Oracle boxes", "detections": "Detections"}[run.source]
+        method += " + SVR" if run.svr is not None else f" + Proj. ({run.ground} ground)"
     # scored on the split's frames that were read (skipped frames are listed in the report)
-    scored_targets = targets[targets["frame_id"].isin(list(cache))].copy()
+    scored_targets = run.targets[run.targets["frame_id"].isin(list(cache))].copy()
     scored_targets.attrs["path"] = str(data / "frame_targets.csv")
     metrics = score(scored_targets, read_predictions(out / "predictions.csv"))
     metrics["method"] = method
     write_json(out / "metrics.json", metrics)
-
-    sweep = None
-    if sweep_threshold and source != "oracle":
-        sweep = []
-        for thr in np.arange(cfg.sweep_min, cfg.sweep_max + 1e-9, cfg.sweep_step):
-            m = score(scored_targets, _rows_at(cache, float(thr)), note_extra=False)
-            sweep.append({"threshold": round(float(thr), 6), "d": m["penalized"]["d"], "d_no_fp": m["no_fp"]["d"],
-                          "n": m["penalized"]["n"]})
-            log.info("threshold %.2f: d %.3f, d\\FP %s", thr, m["penalized"]["d"],
-                     "n/a" if m["no_fp"]["d"] is None else f"{m['no_fp']['d']:.3f}")
-        write_csv(out / "sweep.csv", pd.DataFrame(sweep))
+    sweep = _threshold_sweep(run, scored_targets, cache) if sweep_threshold and run.source != "oracle" else None
+    if sweep is not None:
         metrics["sweep"] = sweep
+    _write_baseline_report(run, detections, method, threshold, cache, skipped, flat_fallback, sweep, locate,
+                           time.time() - t0)
+    return metrics
 
+
+def _write_baseline_report(run: _Run, detections: str | Path | None, method: str, threshold: float | None,
+                           cache: dict[str, Any], skipped: list[dict[str, str]], flat_fallback: list[str],
+                           sweep: list[dict[str, Any]] | None, locate: str, seconds: float) -> None:
+    out, model_path = run.out, run.model_path
     write_report(out, {
         "command": "evaluate", "mode": "baseline proj",
-        "inputs": {"data": str(data), "root": str(root), "model": None if model_path is None else str(model_path),
-                   "detections": None if detections is None else str(detections), "config": str(cfg_path)},
+        "inputs": {"data": str(run.data), "root": str(run.root),
+                   "model": None if model_path is None else str(model_path),
+                   "detections": None if detections is None else str(detections), "config": str(run.cfg_path)},
         "outputs": [str(out / n) for n in ("predictions.csv", "metrics.json")]
-        + ([str(out / "detections")] if source == "hog" else []) + ([str(out / "sweep.csv")] if sweep else []),
-        "did": f"{method}: {len(cache)} of {len(frames)} {split} frames projected and scored",
-        "baseline": "proj", "source": source, "ground": ground, "split": split,
-        "data": str(data), "root": str(root), "model": None if model_path is None else str(model_path),
-        "detections": None if detections is None else str(detections), "config": str(cfg_path),
-        "settings": asdict(cfg), "frames_listed": len(frames), "frames_scored": len(cache),
+        + ([str(out / "detections")] if run.source == "hog" else []) + ([str(out / "sweep.csv")] if sweep else []),
+        "did": f"{method}: {len(cache)} of {len(run.frames)} {run.split} frames projected and scored",
+        "baseline": "proj", "source": run.source, "ground": run.ground, "split": run.split,
+        "data": str(run.data), "root": str(run.root), "model": None if model_path is None else str(model_path),
+        "detections": None if detections is None else str(detections), "config": str(run.cfg_path),
+        "settings": asdict(run.cfg), "frames_listed": len(run.frames), "frames_scored": len(cache),
         "skipped": skipped, "lidar_plane_missing_used_flat": flat_fallback,
-        "score_threshold": threshold, "method": method, "sweep": sweep, "locate": locate, "svr": svr_stats,
-        "seconds": round(time.time() - t0, 3),
+        "score_threshold": threshold, "method": method, "sweep": sweep, "locate": locate, "svr": run.svr_stats,
+        "seconds": round(seconds, 3),
     })
-    return metrics
