@@ -32,6 +32,9 @@ evaluate --data prepared --near runs/near/best.pt --far runs/far/best.pt --out e
 # the DPM-style detector + ground projection, then both side by side
 evaluate --data prepared --baseline proj --detector hog --model runs/dpm/model.npz --out eval/dpm
 evaluate --compare eval/convnet eval/dpm --out eval
+# the detector's score threshold picked on val (the sweep's lowest d), then test scored with it
+evaluate --data prepared --split val --baseline proj --detector hog --model runs/dpm/model.npz --sweep-threshold --out eval/dpm_val
+evaluate --data prepared --baseline proj --detector hog --model runs/dpm/model.npz --score-threshold 0.7 --out eval/dpm
 # Table 1 row of an affordance net on the test roads of a collect_driving folder
 evaluate --affordance runs/affordance/best.pt --data driving --out eval/affordance
 """
@@ -65,6 +68,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "z = 0 through the calibration), lidar (the frame's fitted plane); calib = camera (old name)")
     g.add_argument("--model", type=Path, help="detector model file (model.npz, or zoo:dpm)")
     g.add_argument("--sweep-threshold", action="store_true", help="sweep the detector score threshold")
+    g.add_argument("--score-threshold", type=float,
+                   help="keep detections scoring at least this (default: the baseline config's score_threshold); "
+                        "pick it on val with --split val --sweep-threshold, then score test with it")
+    g.add_argument("--baseline-config", type=Path,
+                   help="baseline config YAML (default configs/baseline.yaml)")
     g = ap.add_argument_group("affordance baselines on a collect_driving set (paper Tables 1 and 3)")
     g.add_argument("--affordance-baseline", choices=["gist-whole", "gist-half", "lane"],
                    help="GIST + SVR on --data (a collect_driving folder), or lane detector + SVR on the "
@@ -191,8 +199,9 @@ def main(argv: list[str] | None = None) -> int:
             from kitti_affordance.ranging.baselines.evaluate import evaluate_baseline
 
             result = evaluate_baseline(args.data, args.out, args.detector, args.detections, args.model,
-                                       args.ground, split, args.sweep_threshold, method=args.method,
-                                       locate=args.baseline)
+                                       args.ground, split, args.sweep_threshold, config=args.baseline_config,
+                                       method=args.method, locate=args.baseline,
+                                       score_threshold=args.score_threshold)
             if isinstance(result, dict) and "penalized" in result:
                 print(TABLE4_HEADER)
                 print(format_table4_row(result))

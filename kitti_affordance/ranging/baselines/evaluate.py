@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from kitti_affordance.core.config import any_number, at_least, fraction, load_config, positive
+from kitti_affordance.core.config import any_number, at_least, config_from_mapping, fraction, load_config, positive
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import read_input_json, write_csv, write_json, write_report
 from kitti_affordance.core.progress import progress_bar
@@ -166,11 +166,13 @@ def _frames_of(data: Path, meta: dict[str, Any], split: str, targets: pd.DataFra
 
 def _plan_run(data: Path, out: Path, detector: str | None, detections: str | Path | None,
               model: str | Path | None, ground: str, split: str | None, config: str | Path | None,
-              locate: str) -> _Run:
+              locate: str, score_threshold: float | None = None) -> _Run:
     """Read the config, the prepared set's meta and targets, the detector and (``locate="svr"``)
     fit the box → distance SVR on the train split's ground-truth boxes."""
     cfg_path = Path(config) if config is not None else DEFAULT_CONFIG
-    cfg = load_config(cfg_path, BaselineConfig) if cfg_path.is_file() or config is not None else BaselineConfig()
+    cfg = (load_config(cfg_path, BaselineConfig, score_threshold=score_threshold)
+           if cfg_path.is_file() or config is not None
+           else config_from_mapping({}, BaselineConfig, score_threshold=score_threshold))
     ground = _ground_model(ground)
     source, det_dir = _box_source(detector, detections)
     meta = _read_meta(data)
@@ -266,7 +268,8 @@ def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = 
                       detections: str | Path | None = None, model: str | Path | None = None,
                       ground: str = "camera", split: str | None = None, sweep_threshold: bool = False,
                       config: str | Path | None = None, progress: bool = True,
-                      method: str | None = None, locate: str = "proj") -> dict[str, Any]:
+                      method: str | None = None, locate: str = "proj",
+                      score_threshold: float | None = None) -> dict[str, Any]:
     """Run the projection baseline on the ``split`` frames of the prepared set ``data``.
 
     Writes ``out/predictions.csv``, ``out/metrics.json`` (SPEC §3–4), ``out/report.json``,
@@ -274,10 +277,11 @@ def evaluate_baseline(data: str | Path, out: str | Path, detector: str | None = 
     ``sweep_threshold`` ``out/sweep.csv`` (threshold, d, d\\FP). Returns the metrics dict (with
     ``"sweep"`` when asked). ``locate="svr"``: boxes → positions by the SVR of ``svr.py``, fitted
     on the ground-truth boxes of the ``train`` split, instead of the ground projection.
+    ``score_threshold`` overrides the config's (detections scoring below it are dropped).
     """
     t0 = time.time()
     data, out = Path(data), Path(out)
-    run = _plan_run(data, out, detector, detections, model, ground, split, config, locate)
+    run = _plan_run(data, out, detector, detections, model, ground, split, config, locate, score_threshold)
     out.mkdir(parents=True, exist_ok=True)
     cache, skipped, flat_fallback = _locate_frames(run, sweep_threshold, progress)
 

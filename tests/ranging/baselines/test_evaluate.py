@@ -87,6 +87,16 @@ def test_results_files_threshold_sweep_and_errors(prepared, tmp_path):
     assert sweep.d[0] > sweep.d[3] + 3
     assert sweep.d[5] > sweep.d[3]  # at 1.0 the true car is lost as well
     assert m["penalized"]["d"] == pytest.approx(sweep.d[3])
+    # the command line's --score-threshold overrides the config: at −1.5 the −1.0 box is kept,
+    # and the table equals the sweep's −1.5 row
+    from kitti_affordance.cli.evaluate import main as evaluate_main
+
+    low = tmp_path / "eval low"
+    assert evaluate_main(["--data", str(prepared), "--baseline", "proj", "--detections", str(det), "--ground", "lidar",
+                          "--split", "all", "--baseline-config", str(cfg), "--score-threshold", "-1.5",
+                          "--out", str(low)]) == 0
+    assert _pred(low, "000001", "central").present == 1
+    assert json.loads((low / "metrics.json").read_text())["penalized"]["d"] == pytest.approx(sweep.d[0])
     (det / "000001.txt").unlink()
     with pytest.raises(BadInput, match="000001.txt"):
         evaluate_baseline(prepared, tmp_path / "e2", detections=det, split="all", config=cfg, progress=False)
