@@ -120,12 +120,26 @@ def lane_detector(cfg: LaneBaselineConfig):
     return LaneDetector(lane_camera(cfg), params)
 
 
+def _refuse_other_data_set(out: Path) -> None:
+    """BadInput when ``out`` holds a data set that is not a lane set (rendering would overwrite it)."""
+    if (out / "lane_features.npy").exists():
+        return
+    found = [n for n in ("images.npy", "labels.parquet") if (out / n).exists()]
+    if found:
+        raise BadInput(out, f"holds a data set ({', '.join(found)}) but no lane set (lane_features.npy): "
+                            "the lane set is rendered into --data, which would overwrite it; "
+                            "give a new folder for the lane set")
+
+
 def collect_lane_set(out: str | Path, cfg: LaneBaselineConfig | None = None, progress: bool = True) -> dict[str, Any]:
     """Render the traffic-free lane set into ``out``: episodes on ONE road (seed ``set_seed``),
     alternately train and test, the paper's controller driving on true indicators with
     steering drifts; per recorded frame the 640×480 detector features (``lane_features.npy``,
     N×8), the 280×210 ``torcs`` image (``images.npy``, so an affordance ConvNet can be scored on
-    the same frames) and ``labels.parquet`` in the ``collect_driving`` layout."""
+    the same frames) and ``labels.parquet`` in the ``collect_driving`` layout. A folder that already
+    holds another data set (a ``collect_driving`` one: ``images.npy`` or ``labels.parquet`` without
+    ``lane_features.npy``) is refused, never overwritten."""
+    _refuse_other_data_set(Path(out))
     from kitti_affordance.driving.baselines.lane_detector import marking_features
     from kitti_affordance.driving.controller import Controller, ControllerConfig
     from kitti_affordance.sim.camera import preset

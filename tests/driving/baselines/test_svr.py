@@ -114,6 +114,25 @@ def test_lane_baseline_renders_its_set_and_scores(tmp_path) -> None:
     assert (feats[:, 3] == 1).mean() > 0.8 and (feats[:, 7] == 1).mean() > 0.8
 
 
+def test_the_lane_baseline_never_renders_over_a_collected_set(small_drive_set, tmp_path, capsys) -> None:
+    """``--affordance-baseline lane --data D`` renders its lane set into D when D has none; a D that
+    holds a collect_driving set is refused in one line and left byte for byte as it was."""
+    import hashlib
+
+    from kitti_affordance.cli.evaluate import main
+
+    def digests() -> dict[str, str]:
+        return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(small_drive_set.iterdir())
+                if p.is_file()}
+
+    before = digests()
+    rc = main(["--affordance-baseline", "lane", "--data", str(small_drive_set), "--out", str(tmp_path / "e")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith(f"evaluate: error: {small_drive_set}: holds a data set (images.npy, labels.parquet)"), err
+    assert digests() == before and not (small_drive_set / "lane_features.npy").exists()
+
+
 def test_unknown_data_folder_is_one_line_and_exit_2(tmp_path, capsys) -> None:
     from kitti_affordance.cli.evaluate import main
 
