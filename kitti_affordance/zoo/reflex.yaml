@@ -1,44 +1,37 @@
 name: reflex
 file: reflex.pt
 kind: reflex
-description: 'The behaviour-reflex baseline (image -> steering) (small net, width 0.5, input_scale 0.5)
-  of configs/reflex_zoo.yaml (= reflex_light.yaml''s net, fewer iterations). Trained on 1,000 collected
-  frames on a heavily loaded shared CPU: far below the docs/results.md record (3000 it. on 20k frames);
-  expect poor closed-loop driving.'
+description: 'The behaviour-reflex baseline (image -> steering; small net, width 0.5, input_scale 0.5)
+  of configs/reflex_light.yaml, 3000 iterations of 64 on the same 17,556 collected frames as zoo:affordance,
+  best.pt picked on val. It keeps to the road but knows nothing of cars, as in the paper: 23 collisions
+  in 10 km of evaluation roads (docs/results.md).'
 data:
-  command: collect_driving --out driving --frames 1400 --seed 22 --config configs/collect_driving.yaml
-  seed: 22
+  command: collect_driving --out drv --frames 25000 --seed 31 --workers 1 (configs/collect_driving.yaml)
+  seed: 31
   frames:
-    train: 1000
-    val: 200
-    test: 200
-  roads:
-    train:
-    - 0
-    - 1
-    - 2
-    - 5
-    - 6
-    val:
-    - 3
-    test:
-    - 4
+    train: 17556
+    val: 2600
+    test: 4844
 training:
-  command: OMP_NUM_THREADS=1 nice -n 19 train reflex12.yaml --data driving --work-dir runs/reflex
-  config: reflex_zoo.yaml with max_minutes 12 (NAME12.yaml in the command)
-  machine: shared 2-core AMD EPYC VM (Linux, torch 2.15 CPU), 6 engineers' jobs running (load average
-    10-28), nice -n 19, OMP_NUM_THREADS=1
-  stopped: max_minutes 12 reached
-  run_config: 'max_minutes: 12 for this run (else configs/reflex_zoo.yaml)'
-  iterations: 25
-  minutes: 13.3
-  best_val: 0.07157700419425965
+  command: OMP_NUM_THREADS=1 nice -n 19 train configs/reflex_light.yaml --data drv --work-dir rfx
+  config: configs/reflex_light.yaml
+  machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
+    one core each (OMP_NUM_THREADS=1, nice -n 19)
+  iterations: 3000
+  minutes: 15.9
+  stopped: iterations done
+  best_val: 0.010657550136558712
 metrics:
   split: val
   values:
-    steer_mae_rad: 0.07157700419425965
-  note: steering MAE (rad) on the 200 val frames (road 3), the value that selected best.pt
-  command: train (its report.json best_val_mae)
-code: main 5de73b0 (issue 14's collect_driving train/val/test roads) + i18 commit 6dbff6b
-size_bytes: 757469
-sha256: e9e11064dad2652c7a48cd556219d5e664e413fdd5b23bf2c591bf10e7681de9
+    steer_mae_rad: 0.0107
+    drive_km: 10.0
+    drive_collisions: 23
+    drive_offroad_s: 0.0
+  note: steering MAE (rad) on the val roads (train best_val_mae); drive on evaluation roads 1000-1001,
+    5 km each
+  command: train (best_val_mae); drive --perception reflex --checkpoint rfx/best.pt --km 5 --seeds 1000-1001
+    --out drive_rfx/drive.json
+code: main 32668ee (each step imports the code of main when it starts)
+size_bytes: 756797
+sha256: 3316fb62dd170d7ca7572fb0a021350bcff2068b3d24112d237e6d075e81ad2e
