@@ -15,7 +15,7 @@ data:
     test: 1000
 training:
   command: OMP_NUM_THREADS=1 nice -n 19 train far4k.yaml --data prepared --work-dir far
-  config: configs/far_light.yaml with iterations 4000, val_every 500, workers 0, max_minutes 40
+  config: configs/far_light.yaml (set to this run's iterations 4000, val_every 500, workers 0, max_minutes 40 right after it)
   machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
     one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
   iterations: 4000
