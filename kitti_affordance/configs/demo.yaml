@@ -11,4 +11,5 @@ drive_km: 1.0                  # both drives (gt and ConvNet) on the same road, 
 zoo_near: zoo:near             # shipped nets scored beside the ones trained here ("" = skip)
 zoo_far: zoo:far
 zoo_dpm: zoo:dpm
+zoo_dpm_score_threshold: 0.7     # the shipped detector's threshold, picked on its own val split (zoo show dpm)
 drive_checkpoint: zoo:affordance   # the ConvNet drive beside the gt drive ("" = skip)

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from kitti_affordance.cli.common import add_examples, run_command, setup_logging
-from kitti_affordance.core.config import at_least, load_config, positive
+from kitti_affordance.core.config import any_number, at_least, load_config, positive
 from kitti_affordance.core.fileio import write_json
 from kitti_affordance.core.resources import configs_dir, kitti_sample_root
 
@@ -47,6 +47,7 @@ class DemoConfig:
     zoo_near: str = "zoo:near"          # shipped nets evaluated beside the ones trained here ("" = skip)
     zoo_far: str = "zoo:far"
     zoo_dpm: str = "zoo:dpm"
+    zoo_dpm_score_threshold: float = any_number(0.0)  # the shipped detector's threshold, picked on its own val split (its card)
     drive_checkpoint: str = "zoo:affordance"   # the ConvNet drive beside the gt drive ("" = skip)
 
 
@@ -114,7 +115,8 @@ def _evaluate_shipped(out: Path, cfg: DemoConfig, timings: dict[str, float]) -> 
     if cfg.zoo_dpm:
         _stage(f"evaluate DPM ({cfg.zoo_dpm}, shipped) + projection", timings, ev / "dpm_proj_zoo" / "metrics.json",
                evaluate_baseline, prepared, ev / "dpm_proj_zoo", detector="hog", model=cfg.zoo_dpm,
-               ground="camera", method="DPM + Proj. (shipped zoo model, camera ground)")
+               ground="camera", method="DPM + Proj. (shipped zoo model, camera ground)",
+               score_threshold=cfg.zoo_dpm_score_threshold)
         names.append("dpm_proj_zoo")
     return names
 
