@@ -78,7 +78,8 @@ def _acquire(folder: Path, command: str) -> int:
 def folder_lock(folder: str | Path, command: str) -> Iterator[None]:
     """Hold the lock of output ``folder`` for ``command`` (exit 2 via :class:`BadInput` when another
     live process holds it). Stale temporary files of dead writers in the folder (and its subfolders,
-:data:`STALE_DEPTH` deep) are removed.
+:data:`STALE_DEPTH` deep) are removed when the lock is taken and again when it is released
+    (by then the command's pool workers are ended: a worker killed mid-write leaves no file).
 
     When the folder cannot be made (under a file, no permission) no lock is taken: the command's
     own checks report the problem. A folder this call created is removed again if left empty.
@@ -107,6 +108,9 @@ def folder_lock(folder: str | Path, command: str) -> Iterator[None]:
         yield
     finally:
         del _held[key]
+        # a pool worker ended mid-write (Ctrl-C: the parent terminates its workers) leaves its
+        # temporary file; the workers are reaped by now, so their files are stale: remove them
+        remove_stale_temps(folder, depth=STALE_DEPTH)
         with contextlib.suppress(OSError):
             os.unlink(folder / LOCK_NAME)
         os.close(fd)

@@ -155,6 +155,21 @@ def test_lock_is_reentrant_within_one_process(tmp_path):
     assert not (tmp_path / LOCK_NAME).exists()
 
 
+def test_a_worker_killed_mid_write_leaves_no_temporary_file_once_the_lock_is_released(tmp_path):
+    """What a Ctrl-C does to a pool worker inside an atomic write: killed before its clean-up. The
+    worker is reaped before the command's lock is released, which then removes its file."""
+    out = tmp_path / "out"
+    with folder_lock(out, "make_synthetic_kitti"):
+        worker = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+        half = out / "training" / "calib" / f".000001.txt.{worker.pid}.abc.tmp"
+        half.parent.mkdir(parents=True)
+        half.write_bytes(b"half")
+        worker.kill()
+        worker.wait()  # the pool's terminate() reaps its workers before the command unwinds
+    assert not half.exists() and not (out / LOCK_NAME).exists()
+    assert (out / "training" / "calib").is_dir()  # folders and other files are not touched
+
+
 # ----------------------------------------------------------------------------- stale temporary files
 def test_stale_temporary_files_of_killed_runs_are_removed_by_a_rerun(tmp_path, capsys):
     out = tmp_path / "syn ü"
