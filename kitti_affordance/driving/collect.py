@@ -207,6 +207,9 @@ def _renderer() -> Renderer:
     return _RENDERER[0]
 
 
+IN_FLIGHT_PER_WORKER = 4  # episodes queued per worker (≤ 4 × 35 MB of images each): none waits for a slower one
+
+
 def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int):
     """Yield (episode index, its recording, frames used of it) in episode order until
     ``frames`` frames are out.
@@ -223,7 +226,7 @@ def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int)
         given, ep_next, ep_out = 0, 0, 0
         while given < frames:
             promised = given + sum(cap for _, cap in pending.values())
-            while len(pending) < workers and promised < frames:
+            while len(pending) < IN_FLIGHT_PER_WORKER * workers and promised < frames:
                 cap = min(per_ep, frames - promised)
                 pending[ep_next] = (_submit(pool, seed, ep_next, cap, cfg), cap)
                 ep_next, promised = ep_next + 1, promised + cap
