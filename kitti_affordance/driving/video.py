@@ -94,8 +94,8 @@ class Mp4Writer:
         self._writer = None
         found = video_frame_count(self.tmp)
         if found != self.frames:
+            free = _free_bytes(self.path.parent)  # before the partial file is removed and frees its space
             self.discard()
-            free = _free_bytes(self.path.parent)
             why = "no space left on device" if free is not None and free < (1 << 20) else "i/o error"
             raise BadInput(self.path, f"cannot write ({why}: the video holds {found} of {self.frames} frames)")
         try:

@@ -76,3 +76,24 @@ def test_drive_into_a_full_disk_exits_2_with_one_line(tmp_path, capfd):
         assert err[0].startswith(f"drive: error: {video}: cannot write (no space left on device"), err
         assert list(disk.iterdir()) == []
     assert (tmp_path / "d.json").is_file()  # the drive itself is kept
+
+
+def test_the_disk_is_judged_full_while_the_partial_video_still_fills_it(tmp_path, monkeypatch):
+    """On a big disk the partial video is what filled it: its space is measured before the file is
+    removed (after removal the disk has room again and the error would read as an I/O error)."""
+    import shutil
+    from collections import namedtuple
+
+    from kitti_affordance.driving import video
+
+    out = tmp_path / "drive.mp4"
+    w = Mp4Writer(out, fps=10)
+    for f in _frames(3, (48, 64)):
+        w.write(f)
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(shutil, "disk_usage",
+                        lambda _: usage(10**12, 10**12, 0) if w.tmp.exists() else usage(10**12, 0, 10**12))
+    monkeypatch.setattr(video, "video_frame_count", lambda _: 1)  # the muxer could not write the rest
+    with pytest.raises(BadInput, match=r"cannot write \(no space left on device: the video holds 1 of 3 frames\)"):
+        w.close()
+    assert list(tmp_path.iterdir()) == []

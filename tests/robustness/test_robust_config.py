@@ -266,8 +266,10 @@ def test_cross_field_rules_name_both_keys(hostile_dir):
     assert load_config(path, DriveConfig).traffic_speed_min_kmh == 50.0
     # an override (a flag) is held to the rule too
     path.write_text("")
-    with pytest.raises(BadInput, match="'traffic_speed_max_kmh': 30.0 is|key 'traffic_speed_min_kmh': 40.0 is above"):
+    with pytest.raises(BadInput) as ei:
         load_config(path, DriveConfig, traffic_speed_max_kmh=30.0)
+    assert str(ei.value) == (f"{path}: key 'traffic_speed_min_kmh': 40.0 is above key 'traffic_speed_max_kmh' "
+                             "(30.0) (allowed: traffic_speed_min_kmh ≤ traffic_speed_max_kmh)")
     path.write_text("min_range: 60\nmax_range: 60\n")
     with pytest.raises(BadInput) as ei:
         load_config(path, SyntheticConfig)
