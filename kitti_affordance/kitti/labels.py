@@ -12,11 +12,15 @@ import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import read_input_bytes, write_text
+
+if TYPE_CHECKING:
+    from kitti_affordance.kitti.calib import Calibration
 
 KNOWN_TYPES = ("Car", "Van", "Truck", "Pedestrian", "Person_sitting", "Cyclist", "Tram", "Misc", "DontCare")
 
@@ -152,3 +156,32 @@ def read_results(path: str | Path) -> list[Object3D]:
 def write_labels(path: str | Path, objects: list[Object3D]) -> None:
     """Write objects as a KITTI label/results file, atomically."""
     write_text(path, "".join(o.to_line() + "\n" for o in objects))
+
+
+def boxes_in_camera(objects: list[Object3D], calib: Calibration, cam: int) -> list[Object3D]:
+    """The labels of image_2 moved to image ``cam`` (2 or 3) of the same rectified pair.
+
+    Rectified cameras share rows, so a box keeps ``y1, y2``; its left and right edges move by the
+    difference between the extents of its 3D box projected through ``P<cam>`` and through ``P2``
+    (for a point at depth z: ``u_cam − u_2 = (P<cam>[0,3] − P2[0,3]) / z`` px, ≈ −380 / z on KITTI
+    for image_3). The annotated box of image_2 is kept as drawn, only shifted. Objects whose 3D box
+    reaches behind the camera, and DontCare regions (no 3D box), are returned unchanged.
+    """
+    if cam == 2:
+        return list(objects)
+    out = []
+    for o in objects:
+        if o.is_dontcare:
+            out.append(o)
+            continue
+        corners = o.corners_rect()
+        if corners[:, 2].min() <= 0.1:
+            out.append(o)
+            continue
+        u2 = calib.rect_to_image(corners, 2)[0][:, 0]
+        uc = calib.rect_to_image(corners, cam)[0][:, 0]
+        dx1, dx2 = uc.min() - u2.min(), uc.max() - u2.max()
+        x1, y1, x2, y2 = o.bbox
+        out.append(Object3D(o.type, o.truncated, o.occluded, o.alpha, (x1 + dx1, y1, x2 + dx2, y2),
+                            o.h, o.w, o.l, o.x, o.y, o.z, o.ry, o.score))
+    return out

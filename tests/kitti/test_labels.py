@@ -67,3 +67,33 @@ def test_2d_only_results_with_minus_one_dimensions(tmp_path):
     p.write_text("Car -1 -1 -10 387.63 181.54 423.81 203.12 -1 2 -1 -1000 -1000 -1000 -10 0.93\n")
     with pytest.raises(BadInput, match="negative dimensions"):
         read_results(p)
+
+
+PAIR = ("P0: 700 0 600 0 0 700 180 0 0 0 1 0\nP1: 700 0 600 0 0 700 180 0 0 0 1 0\n"
+        "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nP3: 700 0 600 -350 0 700 180 0 0 0 1 0\n"
+        "R0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n")
+
+
+def test_boxes_move_to_image_3_by_their_disparity():
+    from kitti_affordance.kitti.calib import Calibration
+    from kitti_affordance.kitti.labels import boxes_in_camera
+    calib = Calibration.from_text(PAIR)
+    # a board 2 m wide, 1 cm deep, 10 m ahead: every corner at z = 10 ± 0.005 m, so both edges
+    # move by -f·b / z = -350 / 10 = -35 px in image_3 (u3 - u2 = (P3[0,3] - P2[0,3]) / z)
+    board = Object3D("Car", 0.0, 0, 0.0, (530.0, 150.0, 670.0, 220.0), 1.5, 0.01, 2.0, 0.0, 1.65, 10.0, 0.0)
+    dc = Object3D("DontCare", -1, -1, -10, (100.0, 170.0, 120.0, 180.0), -1, -1, -1, -1000, -1000, -1000, -10)
+    moved, dc3 = boxes_in_camera([board, dc], calib, 3)
+    np.testing.assert_allclose(moved.bbox, (495.0, 150.0, 635.0, 220.0), atol=0.02)
+    assert dc3 == dc  # no 3D box: left as it is
+    assert boxes_in_camera([board], calib, 2) == [board]
+    # a car 4 m long seen along its length (ry = pi/2), near face at z = 8 m, far face at 12 m,
+    # centred 1 m left of the camera: its sides at x = -1.9 and -0.1 m; the edges move by the
+    # extent of the corners u = 600 + 700·x/z in each camera (image_3: minus 350/z), corner by corner
+    car = Object3D("Car", 0.0, 0, 0.0, (0.0, 0.0, 1.0, 1.0), 1.5, 1.8, 4.0, -1.0, 1.65, 10.0, np.pi / 2)
+    xs = np.array([-1.9, -0.1])  # camera x of the car's sides (x = -1 ± 0.9)
+    zs = np.array([8.0, 12.0])
+    u2 = 600 + 700 * xs[:, None] / zs[None, :]
+    u3 = u2 - 350 / zs[None, :]
+    (got,) = boxes_in_camera([car], calib, 3)
+    np.testing.assert_allclose(got.bbox[0], 0.0 + u3.min() - u2.min(), atol=1e-9)
+    np.testing.assert_allclose(got.bbox[2], 1.0 + u3.max() - u2.max(), atol=1e-9)

@@ -120,3 +120,48 @@ def test_band_rows_by_hand():
     # at scale 0.5 the boxes are 64 px: bottom in [100 + 30.17 − 29.6, 100 + 88 + 29.6] = [100.57, 217.6]
     # → cells of 16 px: y in [2.29, 9.6]
     assert band_rows(model, [0.5], 100.0, band) == [(2, 11)]
+
+
+def test_training_frames_of_both_cameras_read_lazily(tmp_path):
+    from kitti_affordance.core.config import load_config
+    from kitti_affordance.kitti.frames import KittiFolder
+    from kitti_affordance.kitti.images import write_image
+    from kitti_affordance.ranging.baselines.dpm.train import DPMTrainConfig, _load_frames
+    root = make_set(tmp_path / "set", 3, seed=4)
+    tr = root / "training"
+    for fid in ("000000", "000001", "000002"):  # a right camera 0.5 m to the right: P3[0,3] = -700·0.5
+        calib = (tr / "calib" / f"{fid}.txt").read_text().replace("P3: 700 0 240 0 ", "P3: 700 0 240 -350 ")
+        (tr / "calib" / f"{fid}.txt").write_text(calib)
+        img = read_image(tr / "image_2" / f"{fid}.png")
+        write_image(tr / "image_3" / f"{fid}.png", np.ascontiguousarray(img[:, ::-1]))
+    (tr / "image_3" / "000002.png").write_bytes(b"not a png")
+    cfg_path = tmp_path / "dpm.yaml"
+    cfg_path.write_text(CONFIG)
+    cfg = load_config(cfg_path, DPMTrainConfig)
+    frames, skipped = _load_frames(KittiFolder.find(root), ["000000", "000001", "000002"], "train", cfg, True)
+    assert [f.frame_id for f in frames] == ["000000", "000000_3", "000001", "000001_3"]
+    assert len(skipped) == 1 and skipped[0]["frame_id"] == "000002" and "image_3" in skipped[0]["file"]
+    left, right = frames[0], frames[1]
+    # every label's 3D box (1.6 m deep along z at 20 m, 3.9 m wide): its extreme corners stand at
+    # z = 19.2 m, so both edges move by -350 / 19.2 = -18.229 px in image_3; rows stay
+    for a, b in zip(left.objects, right.objects):
+        np.testing.assert_allclose(np.array(b.bbox) - np.array(a.bbox), [-350 / 19.2, 0, -350 / 19.2, 0], atol=1e-6)
+    assert left.horizon_row == right.horizon_row == 88.0
+    np.testing.assert_array_equal(right.rgb, read_image(tr / "image_3" / "000000.png"))  # read when asked
+    m = left.mirrored()
+    np.testing.assert_array_equal(m.rgb, left.rgb[:, ::-1])
+    x1, y1, x2, y2 = left.objects[0].bbox
+    assert m.objects[0].bbox == (480 - x2, y1, 480 - x1, y2)
+
+
+def test_dontcare_regions_widen_to_the_left_in_image_3():
+    from kitti_affordance.kitti.calib import Calibration
+    from kitti_affordance.kitti.labels import Object3D
+    from kitti_affordance.ranging.baselines.dpm.train import _camera_3_labels
+    calib = Calibration.from_text("P0: 700 0 600 0 0 700 180 0 0 0 1 0\nP1: 700 0 600 0 0 700 180 0 0 0 1 0\n"
+                                  "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nP3: 700 0 600 -350 0 700 180 0 0 0 1 0\n"
+                                  "R0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n")
+    dc = Object3D("DontCare", -1, -1, -10, (300.0, 190.0, 340.0, 215.0), -1, -1, -1, -1000, -1000, -1000, -10)
+    (got,) = _camera_3_labels([dc], calib, 1.65)
+    # bottom edge 35 px below the horizon: flat ground at z = 700·1.65 / 35 = 33 m, disparity 350 / 33 px
+    assert got.bbox == pytest.approx((300.0 - 350 / 33.0, 190.0, 340.0, 215.0))

@@ -119,3 +119,38 @@ def test_a_window_of_rows_equals_those_rows_of_the_whole_map():
                           windows=[(2, 5), None, None, (0, 0)] + [None] * 10)
     np.testing.assert_array_equal(pyr.feats[0][2:5], hog31(rgb, 4)[2:5])
     assert not pyr.feats[0][:2].any() and not pyr.feats[3].any()
+
+
+def test_octave_pair_equals_the_two_maps_of_the_reference():
+    from kitti_affordance.ranging.baselines.dpm.features import hog31_octave
+    rng = np.random.default_rng(8)
+    grey = cv2.GaussianBlur(rng.integers(0, 256, (75, 109)).astype(np.uint8), (3, 3), 0)
+    coarse, fine = hog31_octave(grey, 8, None, None)
+    cut = grey[:72, :104]  # whole 8 px cells: the fine map is exactly twice the coarse one
+    assert coarse.shape == (9, 13, 31) and fine.shape == (18, 26, 31)
+    np.testing.assert_allclose(coarse, hog31_reference(cut, 8), atol=1e-6)
+    np.testing.assert_allclose(fine, hog31_reference(cut, 4), atol=1e-6)
+    # windows: each map's rows alone, equal to those of the whole maps, zero elsewhere
+    c2, f2 = hog31_octave(grey, 8, (3, 5), (10, 12))
+    np.testing.assert_array_equal(c2[3:5], coarse[3:5])
+    np.testing.assert_array_equal(f2[10:12], fine[10:12])
+    assert not c2[:3].any() and not c2[5:].any() and not f2[:10].any() and not f2[12:].any()
+    c3, f3 = hog31_octave(grey, 8, (0, 0), (10, 12))  # an empty window: zeros, the other map kept
+    assert not c3.any()
+    np.testing.assert_array_equal(f3[10:12], fine[10:12])
+
+
+def test_levels_below_the_first_octave_halve_the_level_above():
+    from kitti_affordance.ranging.baselines.dpm.features import level_images
+    rng = np.random.default_rng(9)
+    rgb = rng.integers(0, 256, (101, 203, 3)).astype(np.uint8)
+    imgs = level_images(rgb, [2.0 ** (-k / 2) for k in range(5)], interval=2)
+    assert [im.shape[:2] for im in imgs] == [(101, 203), (71, 144), (50, 101), (35, 72), (25, 50)]
+    # level 2 (scale 0.5) is level 0 averaged over 2×2 pixel blocks, rounded (the odd last row
+    # and column dropped); level 4 the same of level 2
+    up = rgb[:100, :202].astype(np.float64)
+    mean = (up[0::2, 0::2] + up[1::2, 0::2] + up[0::2, 1::2] + up[1::2, 1::2]) / 4
+    assert np.abs(imgs[2].astype(np.float64) - mean).max() <= 0.5 + 1e-9
+    np.testing.assert_array_equal(imgs[0], rgb)
+    assert np.abs(imgs[4].astype(np.float64) - imgs[2][:50, :100].astype(np.float64)
+                  .reshape(25, 2, 50, 2, 3).mean(axis=(1, 3))).max() <= 0.5 + 1e-9

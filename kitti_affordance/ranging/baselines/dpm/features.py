@@ -89,6 +89,16 @@ def orientation_histograms(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
     return hist.reshape(hc + 2, wp, _N_ORIENT)[1:-1, 1:-1].astype(np.float32)
 
 
+def _cell_rows(hc: int, rows: tuple[int, int] | None) -> tuple[int, int]:
+    return (0, hc) if rows is None else (max(0, int(rows[0])), min(hc, int(rows[1])))
+
+
+def _compiled_input(rgb: np.ndarray, h: int, w: int) -> np.ndarray:
+    img = rgb[:h, :w]
+    img = img if img.dtype == np.uint8 else img.astype(np.float32)
+    return np.ascontiguousarray(img if img.ndim == 3 else img[..., None])
+
+
 def hog31(rgb: np.ndarray, sbin: int = 8, rows: tuple[int, int] | None = None) -> np.ndarray:
     """Felzenszwalb HOG of an RGB (or grey) image → ``(H//sbin)×(W//sbin)×31`` float32 map.
 
@@ -97,17 +107,34 @@ def hog31(rgb: np.ndarray, sbin: int = 8, rows: tuple[int, int] | None = None) -
     """
     hc, wc = rgb.shape[0] // sbin, rgb.shape[1] // sbin
     out = np.zeros((max(hc, 0), max(wc, 0), NUM_FEATURES), np.float32)
-    if hc < 3 or wc < 3:
+    c0, c1 = _cell_rows(hc, rows)
+    if hc < 3 or wc < 3 or c1 <= c0:
         return out
-    c0, c1 = (0, hc) if rows is None else (max(0, int(rows[0])), min(hc, int(rows[1])))
-    if c1 <= c0:
-        return out
-    img = rgb[: hc * sbin, : wc * sbin]
-    img = img if img.dtype == np.uint8 else img.astype(np.float32)
-    img = np.ascontiguousarray(img if img.ndim == 3 else img[..., None])
-    hist = kernels.cell_histograms(img, sbin, c0, c1)
+    hist = kernels.cell_histograms(_compiled_input(rgb, hc * sbin, wc * sbin), sbin, c0, c1)
     kernels.normalise_cells(hist, c0, c1, out)
     return out
+
+
+def hog31_octave(rgb: np.ndarray, sbin: int, rows: tuple[int, int] | None,
+                 half_rows: tuple[int, int] | None) -> tuple[np.ndarray, np.ndarray]:
+    """HOG maps of one image at ``sbin`` and at ``sbin // 2`` from one gradient pass.
+
+    Both are computed on the image cut to whole ``sbin`` cells, so the fine map is exactly twice
+    the coarse one: ``(2·Hc)×(2·Wc)×31`` beside ``Hc×Wc×31``, each equal to :func:`hog31` of that
+    cut image. ``rows`` / ``half_rows``: the map rows to compute of each (``None``: all).
+    """
+    hc, wc = rgb.shape[0] // sbin, rgb.shape[1] // sbin
+    coarse = np.zeros((max(hc, 0), max(wc, 0), NUM_FEATURES), np.float32)
+    fine = np.zeros((max(2 * hc, 0), max(2 * wc, 0), NUM_FEATURES), np.float32)
+    if hc < 2 or wc < 2:
+        return coarse, fine
+    c0, c1 = _cell_rows(hc, rows) if hc >= 3 and wc >= 3 else (0, 0)
+    f0, f1 = _cell_rows(2 * hc, half_rows)
+    img = _compiled_input(rgb, hc * sbin, wc * sbin)
+    h_fine, h_coarse = kernels.cell_histogram_pair(img, sbin // 2, f0, f1, sbin, c0, c1)
+    kernels.normalise_cells(h_coarse, c0, c1, coarse)
+    kernels.normalise_cells(h_fine, f0, f1, fine)
+    return coarse, fine
 
 
 def hog31_reference(rgb: np.ndarray, sbin: int = 8) -> np.ndarray:
@@ -141,7 +168,8 @@ class Pyramid:
     ``feats[j]`` is a 31-channel HOG map whose cells are ``sbin / scales[j]`` original pixels
     wide. Root filters run on levels ``j ≥ interval``; the part filters of root level ``j``
     run on level ``j - interval`` (twice the resolution). Levels ``j < interval`` are computed
-    with ``sbin/2`` cells on the image scaled by ``scales[j] / 2``.
+    with ``sbin/2`` cells on the image of root map ``j + interval`` (scale ``scales[j] / 2``, cut to
+    whole ``sbin`` cells), so each is exactly twice that root map's size (:func:`hog31_octave`).
     """
 
     feats: tuple[np.ndarray, ...]
@@ -184,11 +212,35 @@ def _scaled(rgb: np.ndarray, s: float) -> np.ndarray:
     return cv2.resize(rgb, size, interpolation=cv2.INTER_AREA if s < 1 else cv2.INTER_LINEAR)
 
 
+def level_images(rgb: np.ndarray, root_scales: Sequence[float], interval: int) -> list[np.ndarray]:
+    """The image of every root level, by one resize chain: the first octave (``interval`` levels)
+    resized from the original, every later level the level one octave up halved by 2×2 area
+    averaging (``H×W×3`` → ``(H//2)×(W//2)×3``; each level scale ``root_scales[k]`` nominally).
+
+    Halving costs a fraction of area-resizing the whole original again for each level.
+    """
+    out: list[np.ndarray] = []
+    for k, s in enumerate(root_scales):
+        if k < interval:
+            out.append(_scaled(rgb, s))
+            continue
+        up = out[k - interval]
+        h, w = up.shape[0] // 2, up.shape[1] // 2
+        out.append(cv2.resize(up[: 2 * h, : 2 * w], (max(w, 1), max(h, 1)), interpolation=cv2.INTER_AREA))
+    return out
+
+
+def _whole_cells(img: np.ndarray, sbin: int) -> np.ndarray:
+    """The image cut to whole ``sbin`` cells (the part levels' input: twice the root map's cells)."""
+    return img[: img.shape[0] // sbin * sbin, : img.shape[1] // sbin * sbin]
+
+
 def _pyramid_reference(rgb: np.ndarray, sbin: int, interval: int, root_scales: list[float]) -> Pyramid:
     """Today's pyramid: numpy features of every row, level by level."""
     n_part = min(interval, len(root_scales))
-    feats = [hog31_reference(_scaled(rgb, root_scales[k]), sbin // 2) for k in range(n_part)]
-    feats += [hog31_reference(_scaled(rgb, s), sbin) for s in root_scales]
+    images = level_images(rgb, root_scales, interval)
+    feats = [hog31_reference(_whole_cells(images[k], sbin), sbin // 2) for k in range(n_part)]
+    feats += [hog31_reference(img, sbin) for img in images]
     scales = [2.0 * s for s in root_scales[:n_part]] + list(root_scales)
     return Pyramid(tuple(feats), tuple(scales), interval, sbin, rgb.shape[:2], n_part)
 
@@ -211,20 +263,15 @@ def feature_pyramid(rgb: np.ndarray, sbin: int = 8, interval: int = 4, max_scale
         windows = [None] * (n_part + len(root_scales))
     if reference:
         return _pyramid_reference(rgb, sbin, interval, root_scales)
-    # per scale: (map index, cell size, rows); the first octave also gives the part levels
-    jobs = [[(n_part + k, sbin, windows[n_part + k])] + ([(k, sbin // 2, windows[k])] if k < n_part else [])
-            for k in range(len(root_scales))]
     feats: list[np.ndarray | None] = [None] * (n_part + len(root_scales))
+    images = level_images(rgb, root_scales, interval)
 
-    def level(k: int) -> None:
-        img = None
-        for j, cell, rows in jobs[k]:
-            if rows is not None and rows[1] <= rows[0]:
-                hh, ww = int(round(h * root_scales[k])), int(round(w * root_scales[k]))
-                feats[j] = np.zeros((hh // cell, ww // cell, NUM_FEATURES), np.float32)
-                continue
-            img = _scaled(rgb, root_scales[k]) if img is None else img
-            feats[j] = hog31(img, cell, rows)
+    def level(k: int) -> None:  # root map n_part + k, and part map k in the first octave
+        img = images[k]
+        if k < n_part:
+            feats[n_part + k], feats[k] = hog31_octave(img, sbin, windows[n_part + k], windows[k])
+        else:
+            feats[n_part + k] = hog31(img, sbin, windows[n_part + k])
 
     with ThreadPoolExecutor(max(1, threads)) as pool:  # the kernels and cv2.resize release the GIL
         list(pool.map(level, range(len(root_scales))))

@@ -31,75 +31,126 @@ _ONE = _F(1.0)
 _ZERO = _F(0.0)
 
 
+@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _orientation_bin(gy, gx):  # pragma: no cover - compiled
+    """The nearest of 18 contrast-sensitive bins of the gradient ``(gx, gy)``: OpenCV's fast
+    ``atan2`` (``cv2.phase``, degrees → radians, [0, 2π)) × 18 / 2π, rounded; written with
+    selects, not branches, so that the row loop compiles to vector code."""
+    ax, ay = abs(gx), abs(gy)
+    steep = ay > ax
+    c = (ax if steep else ay) / ((ay if steep else ax) + _TINY)
+    c2 = c * c
+    a = (((_P7 * c2 + _P5) * c2 + _P3) * c2 + _P1) * c
+    a = (_F(90.0) - a) if steep else a
+    a = (_F(180.0) - a) if gx < 0 else a
+    a = (_F(360.0) - a) if gy < 0 else a
+    o = int(a * _DEG2RAD * _BIN + _HALF)
+    return 0 if o >= _N_ORIENT else o
+
+
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def _phase(y, x):  # pragma: no cover - compiled
-    """OpenCV's fast ``atan2`` in radians, [0, 2π), float32."""
-    ax, ay = abs(x), abs(y)
-    if ax >= ay:
-        c = ay / (ax + _TINY)
-        c2 = c * c
-        a = (((_P7 * c2 + _P5) * c2 + _P3) * c2 + _P1) * c
+def _gradient_row(img, y, mag, obin):  # pragma: no cover - compiled
+    """Pixel row ``y``: per pixel the colour channel of largest centred-difference gradient (edges
+    replicated; the first channel wins ties), its magnitude into ``mag`` and its bin into ``obin``."""
+    H, W, C = img.shape
+    row, up, down = img[y], img[max(y - 1, 0)], img[min(y + 1, H - 1)]
+    for x in range(W):
+        xm = x - 1 if x > 0 else 0
+        xp = x + 1 if x < W - 1 else W - 1
+        gx = _F(row[xp, 0]) - _F(row[xm, 0])
+        gy = _F(down[x, 0]) - _F(up[x, 0])
+        sq = gx * gx + gy * gy  # squared magnitudes compare as the magnitudes do
+        for ch in range(1, C):
+            gx2 = _F(row[xp, ch]) - _F(row[xm, ch])
+            gy2 = _F(down[x, ch]) - _F(up[x, ch])
+            sq2 = gx2 * gx2 + gy2 * gy2
+            wins = sq2 > sq
+            gx = gx2 if wins else gx
+            gy = gy2 if wins else gy
+            sq = sq2 if wins else sq
+        mag[x] = np.float32(math.sqrt(sq))
+        obin[x] = _orientation_bin(gy, gx)
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _cell_votes(n, sbin):  # pragma: no cover - compiled
+    """Along an axis of ``n`` pixels: the lower of the two nearest cell centres (padded index) and
+    the weight of the upper one, for cells centred at ``(c + 0.5)·sbin``."""
+    lo = np.empty(n, np.int64)
+    frac = np.empty(n, np.float32)
+    for i in range(n):
+        pos = (i + 0.5) / sbin - 0.5
+        f = math.floor(pos)
+        frac[i] = np.float32(pos - f)
+        lo[i] = f + 1
+    return lo, frac
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def _vote_row(hist, y, sbin, mag, obin, lx, fx):  # pragma: no cover - compiled
+    """Cast the votes of pixel row ``y`` into the padded ``hist``: bilinear in space, float64 sums."""
+    pos = (y + 0.5) / sbin - 0.5
+    f = math.floor(pos)
+    fy = np.float32(pos - f)
+    stride = hist.shape[1] * _N_ORIENT
+    flat = hist.reshape(-1)
+    top = (f + 1) * stride
+    bottom = top + stride
+    for x in range(mag.shape[0]):
+        my = mag[x] * (_ONE - fy)
+        py = mag[x] * fy
+        wx = fx[x]
+        b = lx[x] * _N_ORIENT + obin[x]
+        flat[top + b] += my * (_ONE - wx)
+        flat[top + b + _N_ORIENT] += my * wx
+        flat[bottom + b] += py * (_ONE - wx)
+        flat[bottom + b + _N_ORIENT] += py * wx
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def cell_histogram_pair(img, sbin_a, c0a, c1a, sbin_b, c0b, c1b):  # pragma: no cover - compiled
+    """18-bin histograms of one image at two cell sizes from one gradient pass → two padded
+    ``(hc+2)×(wc+2)×18`` float64 arrays (``sbin_b = 0``: none, a 1×1×18 placeholder).
+
+    ``img``: H×W×C uint8/float32, cut to whole cells of both sizes. For each cell size only the
+    votes of pixel rows ``[(c0 − 2)·sbin, (c1 + 2)·sbin)`` are cast, so the histograms of cells
+    ``c0 − 1 … c1`` are exact and the rest are partial or empty. The first octave of the DPM
+    pyramid needs each image at ``sbin`` and ``sbin/2``: the gradients are computed once.
+    """
+    H, W, C = img.shape
+    ha = np.zeros((H // sbin_a + 2, W // sbin_a + 2, _N_ORIENT), np.float64)
+    ya0, ya1 = (max(0, (c0a - 2) * sbin_a), min(H, (c1a + 2) * sbin_a)) if c1a > c0a else (0, 0)
+    lxa, fxa = _cell_votes(W, sbin_a)
+    if sbin_b > 0:
+        hb = np.zeros((H // sbin_b + 2, W // sbin_b + 2, _N_ORIENT), np.float64)
+        yb0, yb1 = (max(0, (c0b - 2) * sbin_b), min(H, (c1b + 2) * sbin_b)) if c1b > c0b else (0, 0)
+        lxb, fxb = _cell_votes(W, sbin_b)
     else:
-        c = ax / (ay + _TINY)
-        c2 = c * c
-        a = _F(90.0) - (((_P7 * c2 + _P5) * c2 + _P3) * c2 + _P1) * c
-    if x < 0:
-        a = _F(180.0) - a
-    if y < 0:
-        a = _F(360.0) - a
-    return a * _DEG2RAD
+        hb = np.zeros((1, 1, _N_ORIENT), np.float64)
+        yb0, yb1 = ya0, ya0
+        lxb, fxb = lxa, fxa
+    if ya1 <= ya0:
+        y_lo, y_hi = yb0, yb1
+    elif yb1 <= yb0:
+        y_lo, y_hi = ya0, ya1
+    else:
+        y_lo, y_hi = min(ya0, yb0), max(ya1, yb1)
+    mag = np.empty(W, np.float32)
+    obin = np.empty(W, np.int64)
+    for y in range(y_lo, y_hi):
+        _gradient_row(img, y, mag, obin)
+        if ya0 <= y < ya1:
+            _vote_row(ha, y, sbin_a, mag, obin, lxa, fxa)
+        if yb0 <= y < yb1:
+            _vote_row(hb, y, sbin_b, mag, obin, lxb, fxb)
+    return ha, hb
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
 def cell_histograms(img, sbin, c0, c1):  # pragma: no cover - compiled
-    """18-bin histograms of the cells, padded by one cell all round → ``(hc+2)×(wc+2)×18`` float64.
-
-    ``img``: H×W×C uint8/float32, already cut to whole cells (``hc = H // sbin``). Only the votes
-    of pixel rows ``[(c0 − 2)·sbin, (c1 + 2)·sbin)`` are cast, so the histograms of cells
-    ``c0 − 1 … c1`` are exact and the rest are partial or empty. Gradients: centred differences,
-    edges replicated; per pixel the channel of largest magnitude; bilinear votes in space.
-    """
-    H, W, C = img.shape
-    hc, wc = H // sbin, W // sbin
-    hist = np.zeros((hc + 2, wc + 2, _N_ORIENT), np.float64)
-    y_lo = max(0, (c0 - 2) * sbin)
-    y_hi = min(H, (c1 + 2) * sbin)
-    lx = np.empty(W, np.int64)
-    fx = np.empty(W, np.float32)
-    for x in range(W):
-        pos = (x + 0.5) / sbin - 0.5
-        lo = math.floor(pos)
-        fx[x] = np.float32(pos - lo)
-        lx[x] = lo + 1
-    for y in range(y_lo, y_hi):
-        ym, yp = max(y - 1, 0), min(y + 1, H - 1)
-        pos = (y + 0.5) / sbin - 0.5
-        lo = math.floor(pos)
-        fy = np.float32(pos - lo)
-        ly = lo + 1
-        for x in range(W):
-            xm, xp = max(x - 1, 0), min(x + 1, W - 1)
-            gx = _F(img[y, xp, 0]) - _F(img[y, xm, 0])
-            gy = _F(img[yp, x, 0]) - _F(img[ym, x, 0])
-            sq = gx * gx + gy * gy  # squared magnitudes compare as the magnitudes do
-            for ch in range(1, C):
-                gx2 = _F(img[y, xp, ch]) - _F(img[y, xm, ch])
-                gy2 = _F(img[yp, x, ch]) - _F(img[ym, x, ch])
-                sq2 = gx2 * gx2 + gy2 * gy2
-                if sq2 > sq:
-                    gx, gy, sq = gx2, gy2, sq2
-            mag = np.float32(math.sqrt(sq))
-            o = int(_phase(gy, gx) * _BIN + _HALF)
-            if o >= _N_ORIENT:
-                o = 0
-            my = mag * (_ONE - fy)
-            py = mag * fy
-            wx = fx[x]
-            hist[ly, lx[x], o] += my * (_ONE - wx)
-            hist[ly, lx[x] + 1, o] += my * wx
-            hist[ly + 1, lx[x], o] += py * (_ONE - wx)
-            hist[ly + 1, lx[x] + 1, o] += py * wx
-    return hist
+    """18-bin histograms of the cells, padded by one cell all round → ``(hc+2)×(wc+2)×18`` float64:
+    :func:`cell_histogram_pair` at one cell size (exact for cells ``c0 − 1 … c1``)."""
+    return cell_histogram_pair(img, sbin, c0, c1, 0, 0, 0)[0]
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
@@ -158,6 +209,29 @@ def part_distance_transform(resp, q0, ay, ax, lin_x, quad_x, lin_y, quad_y, radi
     then the row, the first maximum in each, as the separable reference does.
     """
     Hr, Wr = resp.shape
+    if r1 <= r0 or ws <= 0:
+        return
+    # 1. per part-map row that some placement reaches: the best x displacement at each column
+    lo = max(2 * r0 + ay - radius - q0, 0)
+    hi = min(2 * (r1 - 1) + ay + radius - q0 + 1, Hr)
+    n = max(hi - lo, 0)
+    row_best = np.full((max(n, 1), ws), -np.inf, np.float32)
+    row_dx = np.zeros((max(n, 1), ws), np.int16)
+    for r in range(lo, hi):
+        for x in range(ws):
+            rbest = -np.inf
+            rdx = 0
+            for dx in range(-radius, radius + 1):
+                col = 2 * x + ax + dx
+                if col < 0 or col >= Wr:
+                    continue
+                c = resp[r, col] - (lin_x * _F(dx) + quad_x * _F(dx) * _F(dx))
+                if c > rbest:
+                    rbest = c
+                    rdx = dx
+            row_best[r - lo, x] = rbest
+            row_dx[r - lo, x] = rdx
+    # 2. per placement: the best row among those, with that row's x displacement
     for y in range(r0, r1):
         for x in range(ws):
             best = -np.inf
@@ -165,23 +239,13 @@ def part_distance_transform(resp, q0, ay, ax, lin_x, quad_x, lin_y, quad_y, radi
             bdx = 0
             for dy in range(-radius, radius + 1):
                 row = 2 * y + ay + dy - q0
-                if row < 0 or row >= Hr:
+                if row < lo or row >= hi:
                     continue
-                rbest = -np.inf
-                rdx = 0
-                for dx in range(-radius, radius + 1):
-                    col = 2 * x + ax + dx
-                    if col < 0 or col >= Wr:
-                        continue
-                    c = resp[row, col] - (lin_x * _F(dx) + quad_x * _F(dx) * _F(dx))
-                    if c > rbest:
-                        rbest = c
-                        rdx = dx
-                c = rbest - (lin_y * _F(dy) + quad_y * _F(dy) * _F(dy))
+                c = row_best[row - lo, x] - (lin_y * _F(dy) + quad_y * _F(dy) * _F(dy))
                 if c > best:
                     best = c
                     bdy = dy
-                    bdx = rdx
+                    bdx = row_dx[row - lo, x]
             total[y, x] += best
             dys[p, y, x] = bdy
             dxs[p, y, x] = bdx

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import io
 import json
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -282,12 +283,14 @@ def _padded_rows(pfeat: np.ndarray, pad: int, q0: int, q1: int) -> np.ndarray:
 
 
 def score_pyramid(model: DPMModel, pyr: Pyramid, components: list[int] | None = None,
-                  rows: list[tuple[int, int]] | None = None, reference: bool = False) -> list[LevelScores]:
+                  rows: list[tuple[int, int]] | None = None, reference: bool = False,
+                  threads: int = 2) -> list[LevelScores]:
     """Score every root placement of every component on every root level of ``pyr``.
 
     ``rows[level] = (r0, r1)``: score only root placements (top-left cell rows) ``r0 … r1 − 1`` of
     that level; the others score −inf and need no features. Part responses are computed for the
-    rows the parts can reach, the distance transform at the placements only (``kernels.py``).
+    rows the parts can reach, the distance transform at the placements only (``kernels.py``);
+    levels are scored ``threads`` at a time (the products and kernels release the GIL).
     ``reference``: :func:`score_pyramid_reference` (whole maps, numpy), which ``rows`` does not limit.
     """
     if reference:
@@ -295,26 +298,37 @@ def score_pyramid(model: DPMModel, pyr: Pyramid, components: list[int] | None = 
     comps = list(range(len(model.components)) if components is None else components)
     sizes = [max(model.components[ci].parts.shape[1:3]) for ci in comps if model.components[ci].n_parts]
     pad = model.deform_radius + max(sizes, default=0)  # as the reference: same zeros, same −inf beyond
+    levels = list(enumerate(pyr.root_levels()))
+
+    def one(item: tuple[int, tuple[float, int, int]]) -> list[LevelScores]:
+        li, level = item
+        return _score_level(model, pyr, comps, li, level, None if rows is None else rows[li], pad)
+
+    with ThreadPoolExecutor(max(1, threads)) as pool:
+        return [ls for out in pool.map(one, levels) for ls in out]
+
+
+def _score_level(model: DPMModel, pyr: Pyramid, comps: list[int], li: int, level: tuple[float, int, int],
+                 rows: tuple[int, int] | None, pad: int) -> list[LevelScores]:
+    """The components ``comps`` on root level ``li`` (``(scale, root map, part map)``), root rows ``rows``."""
+    scale, ri, pi = level
+    feat, pfeat = pyr.feats[ri], pyr.feats[pi]
     ph_max = max((model.components[ci].parts.shape[1] for ci in comps if model.components[ci].n_parts), default=1)
-    out: list[LevelScores] = []
-    for li, (scale, ri, pi) in enumerate(pyr.root_levels()):
-        feat, pfeat = pyr.feats[ri], pyr.feats[pi]
-        lims = {}
-        for ci in comps:
-            rh, rw = model.components[ci].root_shape
-            hs, ws = feat.shape[0] - rh + 1, feat.shape[1] - rw + 1
-            lo, hi = (0, hs) if rows is None else rows[li]
-            if hs > 0 and ws > 0 and min(hi, hs) > max(lo, 0):
-                lims[ci] = (max(lo, 0), min(hi, hs), hs, ws)
-        if not lims:
-            continue
-        q0 = min(_part_rows(model, [ci], r0, r1, pad)[0] for ci, (r0, r1, _, _) in lims.items())
-        q1 = max(_part_rows(model, [ci], r0, r1, pad)[1] for ci, (r0, r1, _, _) in lims.items())
-        q0, end = max(q0, 0), min(q1 + ph_max - 1, pfeat.shape[0] + 2 * pad)  # padded-map rows to read
-        resp = _part_responses(model, list(lims), _padded_rows(pfeat, pad, q0, end)) if end > q0 else {}
-        for ci, (r0, r1, hs, ws) in lims.items():
-            out.append(_score_rows(model, ci, li, scale, feat, resp, q0, pad, r0, r1, hs, ws))
-    return out
+    lims = {}
+    for ci in comps:
+        rh, rw = model.components[ci].root_shape
+        hs, ws = feat.shape[0] - rh + 1, feat.shape[1] - rw + 1
+        lo, hi = (0, hs) if rows is None else rows
+        if hs > 0 and ws > 0 and min(hi, hs) > max(lo, 0):
+            lims[ci] = (max(lo, 0), min(hi, hs), hs, ws)
+    if not lims:
+        return []
+    q0 = min(_part_rows(model, [ci], r0, r1, pad)[0] for ci, (r0, r1, _, _) in lims.items())
+    q1 = max(_part_rows(model, [ci], r0, r1, pad)[1] for ci, (r0, r1, _, _) in lims.items())
+    q0, end = max(q0, 0), min(q1 + ph_max - 1, pfeat.shape[0] + 2 * pad)  # padded-map rows to read
+    resp = _part_responses(model, list(lims), _padded_rows(pfeat, pad, q0, end)) if end > q0 else {}
+    return [_score_rows(model, ci, li, scale, feat, resp, q0, pad, r0, r1, hs, ws)
+            for ci, (r0, r1, hs, ws) in lims.items()]
 
 
 def _part_responses(model: DPMModel, comps: list[int], padded: np.ndarray) -> dict[tuple[int, int], np.ndarray]:

@@ -21,9 +21,11 @@ objective splits exactly into one SVM per component, which is how it is solved.
 
 from __future__ import annotations
 
+import functools
 import logging
 import time
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -35,14 +37,25 @@ from kitti_affordance.core.config import any_number, at_least, fraction, load_co
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import write_report
 from kitti_affordance.core.progress import progress_bar
+from kitti_affordance.kitti.calib import Calibration
 from kitti_affordance.kitti.frames import KittiFolder
-from kitti_affordance.kitti.labels import Object3D
+from kitti_affordance.kitti.images import read_image
+from kitti_affordance.kitti.labels import Object3D, boxes_in_camera
 from kitti_affordance.ranging.baselines.ap import DIFFICULTIES, average_precision, box_iou
-from kitti_affordance.ranging.baselines.dpm.detect import detect, pyramid_for, to_objects, write_results
-from kitti_affordance.ranging.baselines.dpm.features import NUM_FEATURES, hog31
+from kitti_affordance.ranging.baselines.dpm.detect import (
+    GroundBand,
+    banded_pyramid,
+    detect,
+    one_blas_thread,
+    pyramid_for,
+    to_objects,
+    write_results,
+)
+from kitti_affordance.ranging.baselines.dpm.features import NUM_FEATURES, Pyramid, hog31
 from kitti_affordance.ranging.baselines.dpm.model import (
     Component,
     DPMModel,
+    LevelScores,
     placement_box,
     placement_features,
     score_pyramid,
@@ -84,14 +97,42 @@ class DPMTrainConfig:
     max_val_frames: int = at_least(0, 0)
     detect_threshold: float = any_number(-0.8)
     seed: int = at_least(0, 0)
+    use_image_3: bool = True            # train on both cameras, as the ConvNets are (val: image_2)
+    random_negative_frames: int = at_least(1000, 1)  # frames, spread over the split, for the first negatives
+    ground_band: bool = True            # mine and detect only where a vehicle on the ground can stand
+    camera_height_m: float = positive(1.65)
+    band_min_object_height_m: float = positive(1.2)
+    band_max_object_height_m: float = positive(3.5)
+    band_margin_px: float = at_least(20.0, 0)
+    band_margin_frac: float = at_least(0.15, 0)
+
+    def band(self) -> GroundBand | None:
+        """The ground band of detection and mining (None: every placement)."""
+        if not self.ground_band:
+            return None
+        return GroundBand(self.camera_height_m, self.band_min_object_height_m, self.band_max_object_height_m,
+                          self.band_margin_px, self.band_margin_frac)
 
 
 # ----------------------------------------------------------------------------- data
 @dataclass
 class Frame:
+    """One training image: one camera of one KITTI frame, its labels in that camera's pixels and
+    the horizon row (``P<cam>[1, 2]``, px). The image is read from disk each time it is asked for,
+    so that a split of thousands of frames never sits in memory."""
+
     frame_id: str
-    rgb: np.ndarray
     objects: list[Object3D]
+    horizon_row: float
+    width: int
+    load: Callable[[], np.ndarray] = field(repr=False)
+    flip: bool = False
+
+    @property
+    def rgb(self) -> np.ndarray:
+        """H×W×3 uint8 RGB (mirrored left-right for a mirrored frame)."""
+        img = self.load()
+        return np.ascontiguousarray(img[:, ::-1]) if self.flip else img
 
     def positives(self, cfg: DPMTrainConfig) -> np.ndarray:
         """K×4 boxes of the class that are good enough to learn from."""
@@ -107,22 +148,51 @@ class Frame:
         return veh, dc
 
     def mirrored(self) -> "Frame":
-        w = self.rgb.shape[1]
-        objs = [Object3D(o.type, o.truncated, o.occluded, o.alpha,
-                         (w - o.bbox[2], o.bbox[1], w - o.bbox[0], o.bbox[3]),
+        """The frame mirrored left-right: boxes ``x → width − x``."""
+        w = self.width
+        objs = [Object3D(o.type, o.truncated, o.occluded, o.alpha, (w - o.bbox[2], o.bbox[1], w - o.bbox[0], o.bbox[3]),
                          o.h, o.w, o.l, o.x, o.y, o.z, o.ry, o.score) for o in self.objects]
-        return Frame(self.frame_id + "_m", np.ascontiguousarray(self.rgb[:, ::-1]), objs)
+        return Frame(self.frame_id + "_m", objs, self.horizon_row, w, self.load, not self.flip)
 
 
-def _load_frames(folder: KittiFolder, ids: list[str], what: str) -> tuple[list[Frame], list[dict]]:
+def _camera_3_labels(objects: list[Object3D], calib: Calibration, camera_height_m: float) -> list[Object3D]:
+    """image_2 labels moved to image_3 (:func:`boxes_in_camera`). A DontCare region has no depth: it
+    is widened to the left by the disparity of the flat ground at its bottom edge (depth
+    ``fy · camera_height / (y2 − cy)``, at least 2 m), so that it covers the region in image_3 too."""
+    moved = boxes_in_camera(objects, calib, 3)
+    fy, cy = calib.P2[1, 1], calib.P2[1, 2]
+    baseline_px = calib.P2[0, 3] - calib.P(3)[0, 3]  # u_2 − u_3 = baseline_px / z
+    out = []
+    for o in moved:
+        if o.is_dontcare:
+            x1, y1, x2, y2 = o.bbox
+            z = max(fy * camera_height_m / max(y2 - cy, 1e-3), 2.0)
+            o = Object3D(o.type, o.truncated, o.occluded, o.alpha, (x1 - abs(baseline_px) / z, y1, x2, y2),
+                         o.h, o.w, o.l, o.x, o.y, o.z, o.ry, o.score)
+        out.append(o)
+    return out
+
+
+def _load_frames(folder: KittiFolder, ids: list[str], what: str, cfg: DPMTrainConfig,
+                 both_cameras: bool) -> tuple[list[Frame], list[dict]]:
+    """The frames of ``ids``: image_2, and image_3 when ``both_cameras`` and the folder has it. Each
+    image is decoded once here, so that a corrupt file is skipped and reported before training."""
     frames, skipped = [], []
     for fid in progress_bar(ids, desc=f"read {what}", unit="frame", leave=False):
-        frame = folder.frame(fid)
+        kf = folder.frame(fid)
         try:
-            frames.append(Frame(fid, frame.image_2, frame.labels))
+            labels, calib = kf.labels, kf.calib
+            cams = [2, 3] if both_cameras and kf.has_image_3 else [2]
+            widths = [read_image(kf.paths.image_2 if cam == 2 else kf.paths.image_3).shape[1] for cam in cams]
         except BadInput as err:
             log.warning("skipping frame %s: %s", fid, err)
             skipped.append({"frame_id": fid, "file": str(err.path), "reason": err.problem})
+            continue
+        paths = kf.paths
+        frames.append(Frame(fid, labels, float(calib.P2[1, 2]), widths[0], functools.partial(read_image, paths.image_2)))
+        if 3 in cams:
+            frames.append(Frame(fid + "_3", _camera_3_labels(labels, calib, cfg.camera_height_m),
+                                float(calib.P(3)[1, 2]), widths[1], functools.partial(read_image, paths.image_3)))
     return frames, skipped
 
 
@@ -215,34 +285,48 @@ def _fit(comp: Component, pos: np.ndarray, neg: np.ndarray, cfg: DPMTrainConfig,
 
 
 # ----------------------------------------------------------------------------- mining
+def _frame_pyramid(model: DPMModel, frame: Frame, cfg: DPMTrainConfig) -> tuple[Pyramid, list[tuple[int, int]] | None]:
+    """The pyramid that detection uses on this frame, and the root rows it scores (None: all):
+    only the ground band's rows with ``ground_band``, so that mining sees what detection sees."""
+    band = cfg.band()
+    if band is None:
+        return pyramid_for(model, frame.rgb), None
+    return banded_pyramid(model, frame.rgb, frame.horizon_row, band)
+
+
+def _scored_placements(model: DPMModel, ls: LevelScores) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Rows, columns, N×4 raw (uncorrected) boxes (px) and scores of the placements that were scored."""
+    ys, xs = np.nonzero(np.isfinite(ls.score))
+    boxes = placement_box(model, model.components[ls.component], ls.scale, ys, xs, corrected=False)
+    return ys, xs, boxes, ls.score[ys, xs]
+
+
 def _mine_frame(model: DPMModel, frame: Frame, cfg: DPMTrainConfig, latent: bool,
                 margin: float = -1.0) -> tuple[list[tuple[int, np.ndarray, np.ndarray]], list[tuple[int, np.ndarray]]]:
-    """One pass over a frame: latent positives ``(component, features, raw box, gt box)`` and hard negatives."""
-    pyr = pyramid_for(model, frame.rgb)
-    gts = frame.positives(cfg)
+    """One pass over a frame → (latent positives ``(component, features, raw box ‖ gt box)``, hard
+    negatives ``(component, features)``): each usable box's best-scoring placement overlapping it
+    by ``positive_overlap``, and the hardest ``hard_negatives_per_frame`` windows per component
+    that score above ``margin`` and touch no vehicle."""
+    pyr, rows = _frame_pyramid(model, frame, cfg)
+    gts = frame.positives(cfg) if latent else np.zeros((0, 4))
     veh, dc = frame.blockers()
-    best: dict[int, tuple[float, int, Any, int, int, np.ndarray]] = {}
-    negs: list[tuple[float, int, np.ndarray]] = []
-    for ls in score_pyramid(model, pyr):
-        comp = model.components[ls.component]
-        hs, ws = ls.score.shape
-        yy, xx = np.mgrid[0:hs, 0:ws]
-        boxes = placement_box(model, comp, ls.scale, yy.ravel(), xx.ravel(), corrected=False)
-        sc = ls.score.ravel()
-        if latent and len(gts):
+    best: dict[int, tuple[float, LevelScores, int, int, np.ndarray]] = {}
+    negs: list[tuple[float, LevelScores, int, int]] = []
+    for ls in score_pyramid(model, pyr, rows=rows):
+        ys, xs, boxes, sc = _scored_placements(model, ls)
+        if len(gts) and len(sc):
             iou = box_iou(boxes, gts)
             for g in range(len(gts)):
                 ok = np.flatnonzero(iou[:, g] >= cfg.positive_overlap)
                 if ok.size:
                     i = ok[np.argmax(sc[ok])]
                     if g not in best or sc[i] > best[g][0]:
-                        best[g] = (float(sc[i]), ls.component, ls, int(yy.ravel()[i]), int(xx.ravel()[i]), boxes[i])
+                        best[g] = (float(sc[i]), ls, int(ys[i]), int(xs[i]), boxes[i])
         hard = np.flatnonzero(sc > margin)
         if hard.size:
             hard = hard[np.argsort(-sc[hard])[: 20 * cfg.hard_negatives_per_frame]]
             hard = hard[negative_ok(boxes[hard], veh, dc, cfg.negative_max_iou)]
-            for i in hard:
-                negs.append((float(sc[i]), ls, int(yy.ravel()[i]), int(xx.ravel()[i])))
+            negs += [(float(sc[i]), ls, int(ys[i]), int(xs[i])) for i in hard]
     negs.sort(key=lambda t: -t[0])
     taken = np.zeros(len(model.components), int)
     neg_out = []
@@ -250,27 +334,31 @@ def _mine_frame(model: DPMModel, frame: Frame, cfg: DPMTrainConfig, latent: bool
         if taken[ls.component] < cfg.hard_negatives_per_frame:
             taken[ls.component] += 1
             neg_out.append((ls.component, placement_features(model, pyr, ls, y, x)))
-    pos_out = []
-    for g, (_, ci, ls, y, x, raw) in best.items():
-        pos_out.append((ci, placement_features(model, pyr, ls, y, x), np.concatenate([raw, gts[g]])))
+    pos_out = [(ls.component, placement_features(model, pyr, ls, y, x), np.concatenate([raw, gts[g]]))
+               for g, (_, ls, y, x, raw) in best.items()]
     return pos_out, neg_out
 
 
 def _random_negatives(model: DPMModel, frame: Frame, cfg: DPMTrainConfig, rng: np.random.Generator
                       ) -> list[tuple[int, np.ndarray]]:
-    pyr = pyramid_for(model, frame.rgb)
+    """``random_negatives_per_frame`` root windows at random levels and places (in the ground band's
+    rows with ``ground_band``) that touch no vehicle, as root-only feature vectors."""
+    pyr, rows = _frame_pyramid(model, frame, cfg)
     veh, dc = frame.blockers()
     levels = pyr.root_levels()
     out = []
     for _ in range(cfg.random_negatives_per_frame):
         ci = int(rng.integers(len(model.components)))
         comp = model.components[ci]
-        scale, ri, _ = levels[int(rng.integers(len(levels)))]
+        li = int(rng.integers(len(levels)))
+        scale, ri, _ = levels[li]
         feat = pyr.feats[ri]
         rh, rw = comp.root_shape
-        if feat.shape[0] < rh or feat.shape[1] < rw:
+        r0, r1 = (0, feat.shape[0] - rh + 1) if rows is None else \
+            (max(rows[li][0], 0), min(rows[li][1], feat.shape[0] - rh + 1))
+        if r1 <= r0 or feat.shape[1] < rw:
             continue
-        y = int(rng.integers(feat.shape[0] - rh + 1))
+        y = int(rng.integers(r0, r1))
         x = int(rng.integers(feat.shape[1] - rw + 1))
         box = placement_box(model, comp, scale, np.array([y]), np.array([x]), corrected=False)
         if negative_ok(box, veh, dc, cfg.negative_max_iou)[0]:
@@ -279,97 +367,141 @@ def _random_negatives(model: DPMModel, frame: Frame, cfg: DPMTrainConfig, rng: n
 
 
 # ----------------------------------------------------------------------------- training
-def train_model(frames: list[Frame], cfg: DPMTrainConfig, progress: bool = True) -> tuple[DPMModel, dict[str, Any]]:
-    """Train a DPM on in-memory frames; returns the model and training statistics."""
-    rng = np.random.default_rng(cfg.seed)
-    comps, lo_hi = _init_components(frames, cfg)
-    model = DPMModel(comps, sbin=cfg.sbin, interval=cfg.interval, max_scale=cfg.max_scale,
-                     min_scale=cfg.min_scale, deform_radius=cfg.deform_radius,
-                     threshold=cfg.detect_threshold, meta={"cls": cfg.cls})
-    bf = model.bias_feature
-    all_frames = frames + ([f.mirrored() for f in frames] if cfg.mirror else [])
-    stats: dict[str, Any] = {"frames": len(frames), "rounds": []}
+@dataclass
+class _Samples:
+    """Per component: the positive and the cached negative feature vectors, and the SVM rounds."""
 
-    # 1. warped positives per component
-    pos: list[list[np.ndarray]] = [[] for _ in comps]
-    for f in all_frames:
-        for b in f.positives(cfg):
+    model: DPMModel
+    cfg: DPMTrainConfig
+    pos: list[list[np.ndarray]]
+    neg: list[list[np.ndarray]]
+    rounds: list[dict[str, Any]] = field(default_factory=list)
+
+    def fit(self, tag: str) -> None:
+        """Retrain every component's SVM on its positives and negatives."""
+        for ci, comp in enumerate(self.model.components):
+            if self.pos[ci] and self.neg[ci]:
+                _fit(comp, np.stack(self.pos[ci]), np.stack(self.neg[ci]), self.cfg, self.model.bias_feature)
+        counts = {"positives": [len(p) for p in self.pos], "negatives": [len(n) for n in self.neg]}
+        self.rounds.append({"stage": tag, **counts})
+        log.info("%s: positives %s, negatives %s", tag, counts["positives"], counts["negatives"])
+
+    def prune(self) -> None:
+        """Keep the negatives that are still hard (score > −1), at most ``negative_cache_max``."""
+        for ci, comp in enumerate(self.model.components):
+            if not self.neg[ci]:
+                continue
+            arr = np.stack(self.neg[ci])
+            s = arr @ comp.to_vector(self.model.bias_feature).astype(np.float32)
+            keep = np.argsort(-s)[: self.cfg.negative_cache_max]
+            keep = keep[s[keep] > -1.0] if (s[keep] > -1.0).sum() >= 10 else keep[:10]
+            self.neg[ci] = [arr[i] for i in keep]
+
+
+def _spread(frames: list[Frame], n: int) -> list[Frame]:
+    """At most ``n`` frames spread evenly over ``frames``."""
+    return frames if len(frames) <= n else [frames[i] for i in np.linspace(0, len(frames) - 1, n).astype(int)]
+
+
+def _root_stage(model: DPMModel, frames: list[Frame], all_frames: list[Frame], lo_hi: list[tuple[float, float]],
+                cfg: DPMTrainConfig, rng: np.random.Generator, progress: bool) -> _Samples:
+    """Root filters: warped positives against random negatives, then rounds of hard negatives."""
+    comps, bf = model.components, model.bias_feature
+    samples = _Samples(model, cfg, [[] for _ in comps], [[] for _ in comps])
+    for f in progress_bar(all_frames, desc="warped positives", unit="frame", leave=False, disable=not progress):
+        boxes = f.positives(cfg)
+        rgb = f.rgb if len(boxes) else None
+        for b in boxes:
             ci = _component_of((b[2] - b[0]) / max(b[3] - b[1], 1e-6), lo_hi)
             rh, rw = comps[ci].root_shape
-            pos[ci].append(_root_block(comps[ci], warped_features(f.rgb, b, rh, rw, cfg.sbin), bf))
-    neg: list[list[np.ndarray]] = [[] for _ in comps]
-    for f in progress_bar(frames, desc="random negatives", unit="frame", leave=False, disable=not progress):
+            samples.pos[ci].append(_root_block(comps[ci], warped_features(rgb, b, rh, rw, cfg.sbin), bf))
+    for f in progress_bar(_spread(frames, cfg.random_negative_frames), desc="random negatives", unit="frame",
+                          leave=False, disable=not progress):
         for ci, v in _random_negatives(model, f, cfg, rng):
-            neg[ci].append(v)
-    stats["warped_positives"] = [len(p) for p in pos]
-
-    def fit_all(tag: str) -> None:
-        for ci, comp in enumerate(comps):
-            if pos[ci] and neg[ci]:
-                _fit(comp, np.stack(pos[ci]), np.stack(neg[ci]), cfg, bf)
-        stats["rounds"].append({"stage": tag, "positives": [len(p) for p in pos],
-                                "negatives": [len(n) for n in neg]})
-        log.info("%s: positives %s, negatives %s", tag, [len(p) for p in pos], [len(n) for n in neg])
-
-    def prune_cache() -> None:  # keep negatives that are still hard (score > -1) up to the cap
-        for ci, comp in enumerate(comps):
-            if not neg[ci]:
-                continue
-            arr = np.stack(neg[ci])
-            s = arr @ comp.to_vector(bf).astype(np.float32)
-            keep = np.argsort(-s)[: cfg.negative_cache_max]
-            keep = keep[s[keep] > -1.0] if (s[keep] > -1.0).sum() >= 10 else keep[:10]
-            neg[ci] = [arr[i] for i in keep]
-
-    fit_all("root init")
+            samples.neg[ci].append(v)
+    samples.fit("root init")
     for r in range(cfg.root_mining_rounds):
-        prune_cache()
+        samples.prune()
         for f in progress_bar(frames, desc=f"root mining {r + 1}", unit="frame", leave=False, disable=not progress):
             for ci, v in _mine_frame(model, f, cfg, latent=False)[1]:
-                neg[ci].append(v)
-        fit_all(f"root mining {r + 1}")
+                samples.neg[ci].append(v)
+        samples.fit(f"root mining {r + 1}")
+    return samples
 
-    # 2. parts
+
+def _latent_stage(model: DPMModel, samples: _Samples, frames: list[Frame], all_frames: list[Frame],
+                  cfg: DPMTrainConfig, rng: np.random.Generator, progress: bool) -> list[list[np.ndarray]]:
+    """Parts, then latent rounds: each positive at its best placement, hard negatives with the full
+    model. Returns per component the raw boxes beside their ground truth (N×8) of the last round."""
+    comps = model.components
     for comp in comps:
         init_parts(comp, cfg.n_parts, cfg.part_size_cells, rng)
-    for ci, comp in enumerate(comps):  # old root-only vectors no longer fit the layout
-        neg[ci] = []
+    samples.neg = [[] for _ in comps]  # old root-only vectors no longer fit the layout
     boxes_raw_gt: list[list[np.ndarray]] = [[] for _ in comps]
     for r in range(cfg.latent_rounds):
-        pos = [[] for _ in comps]
+        samples.pos = [[] for _ in comps]
         boxes_raw_gt = [[] for _ in comps]
         for f in progress_bar(all_frames, desc=f"latent round {r + 1}", unit="frame", leave=False, disable=not progress):
             p_list, n_list = _mine_frame(model, f, cfg, latent=True)
             for ci, v, rb in p_list:
-                pos[ci].append(v)
+                samples.pos[ci].append(v)
                 boxes_raw_gt[ci].append(rb)
             for ci, v in n_list:
-                neg[ci].append(v)
+                samples.neg[ci].append(v)
         for ci in range(len(comps)):  # a component without hard negatives yet gets random ones
-            if not neg[ci]:
-                for f in frames:
-                    neg[ci] += [v for cj, v in _random_negatives(model, f, cfg, rng) if cj == ci]
-        fit_all(f"latent {r + 1}")
-        prune_cache()
+            if not samples.neg[ci]:
+                for f in _spread(frames, cfg.random_negative_frames):
+                    samples.neg[ci] += [v for cj, v in _random_negatives(model, f, cfg, rng) if cj == ci]
+        samples.fit(f"latent {r + 1}")
+        samples.prune()
+    return boxes_raw_gt
 
-    # 3. box correction: median offset of the ground truth from the raw root box
-    for ci, comp in enumerate(comps):
+
+def _correct_boxes(model: DPMModel, boxes_raw_gt: list[list[np.ndarray]]) -> None:
+    """Box correction per component: the median offset of the ground truth from the raw root box."""
+    for ci, comp in enumerate(model.components):
         if boxes_raw_gt[ci]:
             rb = np.stack(boxes_raw_gt[ci])
             raw, gt = rb[:, :4], rb[:, 4:]
             wh = np.stack([raw[:, 2] - raw[:, 0], raw[:, 3] - raw[:, 1]] * 2, axis=1)
             comp.bbox_offsets = np.median((gt - raw) / wh, axis=0)
-    return model, stats
+
+
+def train_model(frames: list[Frame], cfg: DPMTrainConfig, progress: bool = True) -> tuple[DPMModel, dict[str, Any]]:
+    """Train a DPM on ``frames`` (read from disk pass by pass); returns the model and statistics.
+
+    Returns:
+        ``(model, stats)``; ``stats`` has ``frames`` (images trained on), ``warped_positives``
+        (per component) and ``rounds`` (per SVM fit: ``stage``, ``positives``, ``negatives``).
+    """
+    rng = np.random.default_rng(cfg.seed)
+    comps, lo_hi = _init_components(frames, cfg)
+    model = DPMModel(comps, sbin=cfg.sbin, interval=cfg.interval, max_scale=cfg.max_scale,
+                     min_scale=cfg.min_scale, deform_radius=cfg.deform_radius,
+                     threshold=cfg.detect_threshold, meta={"cls": cfg.cls})
+    all_frames = frames + ([f.mirrored() for f in frames] if cfg.mirror else [])
+    with one_blas_thread():  # the detector's own threads run the levels
+        samples = _root_stage(model, frames, all_frames, lo_hi, cfg, rng, progress)
+        warped = [len(p) for p in samples.pos]
+        boxes_raw_gt = _latent_stage(model, samples, frames, all_frames, cfg, rng, progress)
+    _correct_boxes(model, boxes_raw_gt)
+    return model, {"frames": len(frames), "warped_positives": warped, "rounds": samples.rounds}
 
 
 def evaluate_detector(model: DPMModel, frames: list[Frame], results_dir: Path | None = None,
-                      progress: bool = True) -> dict[str, Any]:
-    """Detect on ``frames`` and score KITTI AP (official rules, Easy / Moderate / Hard) for the model's class."""
+                      progress: bool = True, band: GroundBand | None = None) -> dict[str, Any]:
+    """Detect on ``frames`` (in ``band`` when given) and score KITTI AP (official rules, Easy /
+    Moderate / Hard, R40 and R11, and the exact interpolated R40) for the model's class.
+
+    Returns:
+        ``frames``, ``detect_seconds_per_frame``, ``ap_<easy|moderate|hard>`` (official R40),
+        ``ap_<…>_r11``, ``ap_<…>_exact``, ``n_gt_<…>``, ``n_gt`` (Moderate) and ``n_det``.
+    """
     cls = model.meta.get("cls", "Car")
     dets, gts = {}, {}
     t0 = time.time()
     for f in progress_bar(frames, desc="detect", unit="frame", leave=False, disable=not progress):
-        d = detect(model, f.rgb)
+        d = detect(model, f.rgb, horizon_row=f.horizon_row, band=band)
         dets[f.frame_id] = to_objects(d, cls)
         gts[f.frame_id] = f.objects
         if results_dir is not None:
@@ -411,24 +543,27 @@ def train_dpm(config_path: str | Path, data_root: str | Path, work_dir: str | Pa
         train_ids = train_ids[: cfg.max_train_frames]
     if cfg.max_val_frames:
         val_ids = val_ids[: cfg.max_val_frames]
-    train_frames, skipped = _load_frames(folder, train_ids, "train")
+    train_frames, skipped = _load_frames(folder, train_ids, "train", cfg, cfg.use_image_3)
     if not train_frames:
         raise BadInput(split_dir, "no readable train frames")
+    n_train = len({f.frame_id.removesuffix("_3") for f in train_frames})
     model, stats = train_model(train_frames, cfg)
     model.meta.update({"config": asdict(cfg), "data": str(split_dir)})
     model.save(work / "model.npz")
-    val_frames, skipped_val = _load_frames(folder, val_ids, "val")
-    val = evaluate_detector(model, val_frames, work / "val_results") if val_frames else None
+    val_frames, skipped_val = _load_frames(folder, val_ids, "val", cfg, False)
+    val = evaluate_detector(model, val_frames, work / "val_results", band=cfg.band()) if val_frames else None
     report = {"command": "train", "inputs": {"config": str(config_path), "data": str(split_dir)},
               "outputs": [str(work / "model.npz")] + ([str(work / "val_results")] if val_frames else []),
-              "did": f"DPM of {cfg.n_components} components trained on {len(train_frames)} frames, "
-                     f"detected on {len(val_frames)} val frames",
+              "did": f"DPM of {cfg.n_components} components trained on {n_train} frames "
+                     f"({len(train_frames)} images), detected on {len(val_frames)} val frames",
               "kind": "dpm", "config": str(config_path), "data": str(split_dir),
-              "work_dir": str(work), "model": str(work / "model.npz"), "train_frames": len(train_frames),
+              "work_dir": str(work), "model": str(work / "model.npz"), "train_frames": n_train,
+              "train_images": len(train_frames),
               "val_frames": len(val_frames), "val": val, "training": stats,
               "skipped": skipped + skipped_val, "settings": asdict(cfg),
               "seconds": round(time.time() - t0, 3)}
     write_report(work, report)
-    log.info("DPM trained on %d frames; val AP (Moderate, IoU 0.7, official R40) = %s", len(train_frames),
+    log.info("DPM trained on %d frames (%d images); val AP (Moderate, IoU 0.7, official R40) = %s",
+             n_train, len(train_frames),
              None if val is None or val["ap_moderate"] is None else round(val["ap_moderate"], 4))
     return report
