@@ -116,7 +116,7 @@ def _old_world_collector(ref):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=1200)
-    ap.add_argument("--old-frames", type=int, default=300, help="frames for the old (numpy) world")
+    ap.add_argument("--old-frames", type=int, default=300, help="frames for the old (numpy) world (0: skip it)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
@@ -133,7 +133,7 @@ def main() -> None:
     for _ in range(args.repeats):
         fl.append(floor(args.frames, args.workers))
         new.append(collect_rate(args.frames, args.workers, args.seed, cfg))
-        if ref is not None:
+        if ref is not None and args.old_frames > 0:
             fl_old.append(floor(args.old_frames, args.workers))
             keep, old_world = _old_world_collector(ref)
             collect._episode_world = old_world

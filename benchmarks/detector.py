@@ -14,8 +14,8 @@ and frames/s. The floor: one HOG pyramid of the same scales by OpenCV's ``HOGDes
 each path's pyramid to it. Without ``--model`` the filters are random with the shapes of
 ``configs/dpm_car.yaml`` (speed depends on the shapes, not the weights).
 
-``--labels-root R`` (a KITTI folder with label_2/, calib/, image_2/): the ground band's recall
-ceiling, the share of Moderate Car / Van boxes whose bottom edge lies in the band; with
+``--labels-root R`` (a KITTI folder with label_2/, calib/, image_2/; ``--frame-list F`` picks its
+frames, e.g. ``R/ImageSets/val.txt``): the ground band's recall ceiling, the share of Moderate Car / Van boxes whose bottom edge lies in the band; with
 ``--model`` also AP (official R40 and exact, Moderate) of the detector with and without the band
 on those frames.
 """
@@ -105,10 +105,11 @@ def speed(model: DPMModel, frames: list[tuple[np.ndarray, float]]) -> None:
               f"{t_score:6.1f} ms, detect {t_all:7.1f} ms = {1000 / t_all:5.2f} frames/s at 1242x375")
 
 
-def band_recall(model: DPMModel | None, root: Path, max_frames: int) -> None:
+def band_recall(model: DPMModel | None, root: Path, max_frames: int, frame_list: Path | None) -> None:
     split = resolve_split_dir(root)
     band = GroundBand()
-    ids = sorted(p.stem for p in (split / "label_2").glob("*.txt"))[:max_frames or None]
+    ids = frame_list.read_text().split() if frame_list else sorted(p.stem for p in (split / "label_2").glob("*.txt"))
+    ids = ids[:max_frames or None]
     n_in = n_all = 0
     gts, with_band, without = {}, {}, {}
     for fid in ids:
@@ -140,6 +141,7 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--labels-root", type=Path, help="KITTI folder for the ground band's recall cost")
     ap.add_argument("--max-frames", type=int, default=0, help="frames of --labels-root (0: all)")
+    ap.add_argument("--frame-list", type=Path, help="ids of --labels-root to use (e.g. its ImageSets/val.txt)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     cv2.setNumThreads(args.threads)
@@ -156,7 +158,7 @@ def main() -> None:
           f"frames {args.frames}")
     speed(model, frames)
     if args.labels_root is not None:
-        band_recall(model if args.model else None, args.labels_root, args.max_frames)
+        band_recall(model if args.model else None, args.labels_root, args.max_frames, args.frame_list)
 
 
 if __name__ == "__main__":

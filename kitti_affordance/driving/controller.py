@@ -67,6 +67,11 @@ class Command:
     brake: float
 
 
+def _clamp(v: float, lo: float, hi: float) -> float:
+    """``v`` limited to ``[lo, hi]`` (``np.clip`` of one float, without numpy's per-call cost)."""
+    return float(min(max(v, lo), hi))
+
+
 def ov_speed(gap_m: float | np.ndarray, v_max: float, c: float, d: float) -> float | np.ndarray:
     """Optimal-velocity model speed (m/s) for a gap (m): ``v_max·(1 − exp(−c/v_max·gap − d))``, ≥ 0."""
     v = v_max * (1.0 - np.exp(-c / v_max * np.asarray(gap_m, dtype=float) - d))
@@ -208,11 +213,11 @@ class Controller:
             self.last_change_t = self.t
         angle = g("angle")
         w = max(self.lane_width, 1.0)
-        centre = 0.0 if x_c is None else float(np.clip(x_c / w, -cfg.max_center_term, cfg.max_center_term))
+        centre = 0.0 if x_c is None else _clamp(x_c / w, -cfg.max_center_term, cfg.max_center_term)
         steer = cfg.steer_gain * (angle - centre)
         v = max(float(speed), 0.0)
         lim = min(cfg.max_steer_rad, cfg.max_lat_accel * cfg.wheelbase_m / max(v, 1.0) ** 2)
-        steer = float(np.clip(steer, -lim, lim))
+        steer = _clamp(steer, -lim, lim)
         self._steers.append(abs(steer))
 
         v_max = cfg.v_max_kmh / 3.6
@@ -225,8 +230,8 @@ class Controller:
         v_des = min(v_des, v_car)
         # only a car ahead makes an emergency; curves and lane changes slow down comfortably
         acc = self._smooth_accel(cfg.speed_gain * (v_des - v), v - v_car > cfg.emergency_speed_error)
-        throttle = float(np.clip(acc / cfg.max_accel, 0.0, 1.0))
-        brake = float(np.clip(-acc / cfg.max_decel, 0.0, 1.0))
+        throttle = _clamp(acc / cfg.max_accel, 0.0, 1.0)
+        brake = _clamp(-acc / cfg.max_decel, 0.0, 1.0)
         return Command(steer=steer, throttle=throttle, brake=brake)
 
     def _smooth_accel(self, acc_des: float, emergency: bool) -> float:
@@ -235,9 +240,9 @@ class Controller:
         far above the desired one) brakes up to ``max_decel`` at the faster ``emergency_jerk``."""
         cfg = self.config
         lo = -cfg.max_decel if emergency else -cfg.comfort_decel
-        target = float(np.clip(acc_des, lo, cfg.max_accel))
+        target = _clamp(acc_des, lo, cfg.max_accel)
         rate = (cfg.emergency_jerk if emergency and target < self.acc_cmd else cfg.comfort_jerk) * cfg.dt
-        self.acc_cmd += float(np.clip(target - self.acc_cmd, -rate, rate))
+        self.acc_cmd += _clamp(target - self.acc_cmd, -rate, rate)
         return self.acc_cmd
 
     def _objective_gap(self, ind: np.ndarray, act: np.ndarray) -> float:
