@@ -274,7 +274,7 @@ def collect_driving(out: str | Path, frames: int, seed: int, config: CollectConf
         np.lib.format.write_array_header_1_0(fh, {"descr": "|u1", "fortran_order": False,
                                                   "shape": (frames, TORCS_SIZE[1], TORCS_SIZE[0], 3)})
         for ep_i, res, used in _episodes_in_order(frames, seed, cfg, workers):
-            fh.write(np.ascontiguousarray(res.images[:used]).tobytes())
+            fh.write(memoryview(np.ascontiguousarray(res.images[:used])).cast("B"))  # no copy through bytes
             # a collision counts where a one-process run meets it: after the episode's last frame,
             # unless that frame completed the set
             collisions += int(res.collided and used == len(res.rows) and len(rows) + used < frames)
