@@ -16,6 +16,7 @@ pos_min_height_px: 20
 pos_max_truncation: 0.3
 pos_max_occlusion: 2
 mirror: false
+use_image_3: true          # both cameras where the folder has image_3, as the ConvNets (image_3 boxes moved by the calibration)
 random_negatives_per_frame: 20
 hard_negatives_per_frame: 20
 negative_cache_max: 20000

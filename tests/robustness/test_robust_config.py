@@ -147,7 +147,7 @@ BUNDLED_BY_FILE = {
     "lane_baseline.yaml": ("kitti_affordance.driving.baselines.evaluate", "LaneBaselineConfig"),
     "collect_driving.yaml": ("kitti_affordance.driving.collect", "CollectConfig"),
     "demo.yaml": ("kitti_affordance.demo.run", "DemoConfig"),
-    "dpm_car.yaml": _DPM, "dpm_demo.yaml": _DPM, "dpm_light.yaml": _DPM,
+    "dpm_car.yaml": _DPM, "dpm_demo.yaml": _DPM, "dpm_light.yaml": _DPM, "dpm_full.yaml": _DPM,
     "near.yaml": _RANGE, "near_small.yaml": _RANGE, "near_demo.yaml": _RANGE, "near_light.yaml": _RANGE,
     "far.yaml": _RANGE, "far_small.yaml": _RANGE, "far_demo.yaml": _RANGE, "far_light.yaml": _RANGE,
     "affordance.yaml": _AFF, "affordance_small.yaml": _AFF, "affordance_light.yaml": _AFF,
