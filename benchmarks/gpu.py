@@ -70,7 +70,8 @@ def train_for(name: str, config: str, data: Path, work: Path, seconds: float, wo
     else:
         summary = train_range(cfg_file, data, run, progress=False)
     log = pd.read_csv(run / "log.csv")
-    rates = log["images_per_s"].dropna().tolist()[1:] or log["images_per_s"].dropna().tolist()
+    speed = pd.read_csv(run / "speed.csv")  # images/s of each logged interval (the loop's speed log)
+    rates = speed["images_per_s"].dropna().tolist()[1:] or speed["images_per_s"].dropna().tolist()
     images = int(summary["iterations_to"]) * int(cfg["batch_size"])
     return {"net": name, "iterations": summary["iterations_to"], "images": images,
             "images_per_s": statistics.median(rates) if rates else float("nan"),
