@@ -127,20 +127,24 @@ def test_training_frames_of_both_cameras_read_lazily(tmp_path):
     from kitti_affordance.kitti.frames import KittiFolder
     from kitti_affordance.kitti.images import write_image
     from kitti_affordance.ranging.baselines.dpm.train import DPMTrainConfig, _load_frames
-    root = make_set(tmp_path / "set", 3, seed=4)
+    root = make_set(tmp_path / "set", 4, seed=4)
     tr = root / "training"
-    for fid in ("000000", "000001", "000002"):  # a right camera 0.5 m to the right: P3[0,3] = -700·0.5
+    for fid in ("000000", "000001", "000002", "000003"):  # a right camera 0.5 m to the right: P3[0,3] = -700·0.5
         calib = (tr / "calib" / f"{fid}.txt").read_text().replace("P3: 700 0 240 0 ", "P3: 700 0 240 -350 ")
         (tr / "calib" / f"{fid}.txt").write_text(calib)
         img = read_image(tr / "image_2" / f"{fid}.png")
         write_image(tr / "image_3" / f"{fid}.png", np.ascontiguousarray(img[:, ::-1]))
     (tr / "image_3" / "000002.png").write_bytes(b"not a png")
+    calib3 = tr / "calib" / "000003.txt"  # image_3 but no P3 to move its boxes with
+    calib3.write_text("".join(line + "\n" for line in calib3.read_text().splitlines() if not line.startswith("P3")))
     cfg_path = tmp_path / "dpm.yaml"
     cfg_path.write_text(CONFIG)
     cfg = load_config(cfg_path, DPMTrainConfig)
-    frames, skipped = _load_frames(KittiFolder.find(root), ["000000", "000001", "000002"], "train", cfg, True)
+    frames, skipped = _load_frames(KittiFolder.find(root), ["000000", "000001", "000002", "000003"], "train", cfg, True)
     assert [f.frame_id for f in frames] == ["000000", "000000_3", "000001", "000001_3"]
-    assert len(skipped) == 1 and skipped[0]["frame_id"] == "000002" and "image_3" in skipped[0]["file"]
+    assert [s["frame_id"] for s in skipped] == ["000002", "000003"]
+    assert "image_3" in skipped[0]["file"]
+    assert skipped[1]["file"] == str(calib3) and "P3" in skipped[1]["reason"]
     left, right = frames[0], frames[1]
     # every label's 3D box (1.6 m deep along z at 20 m, 3.9 m wide): its extreme corners stand at
     # z = 19.2 m, so both edges move by -350 / 19.2 = -18.229 px in image_3; rows stay

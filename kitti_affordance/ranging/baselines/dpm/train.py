@@ -38,7 +38,7 @@ from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import write_report
 from kitti_affordance.core.progress import progress_bar
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.frames import KittiFolder
+from kitti_affordance.kitti.frames import KittiFolder, KittiFrame
 from kitti_affordance.kitti.images import read_image
 from kitti_affordance.kitti.labels import Object3D, boxes_in_camera
 from kitti_affordance.ranging.baselines.ap import DIFFICULTIES, average_precision, box_iou
@@ -173,26 +173,30 @@ def _camera_3_labels(objects: list[Object3D], calib: Calibration, camera_height_
     return out
 
 
+def _frames_of(kf: KittiFrame, cfg: DPMTrainConfig, both_cameras: bool) -> list[Frame]:
+    """The training images of one KITTI frame (image_2, and image_3 when asked and present), each
+    decoded once now; raises :class:`BadInput` naming the first file that cannot be read."""
+    labels, calib, paths = kf.labels, kf.calib, kf.paths
+    out = [Frame(kf.frame_id, labels, float(calib.P2[1, 2]), read_image(paths.image_2).shape[1],
+                 functools.partial(read_image, paths.image_2))]
+    if both_cameras and kf.has_image_3:
+        objects = _camera_3_labels(labels, calib, cfg.camera_height_m)
+        out.append(Frame(kf.frame_id + "_3", objects, float(calib.P(3)[1, 2]), read_image(paths.image_3).shape[1],
+                         functools.partial(read_image, paths.image_3)))
+    return out
+
+
 def _load_frames(folder: KittiFolder, ids: list[str], what: str, cfg: DPMTrainConfig,
                  both_cameras: bool) -> tuple[list[Frame], list[dict]]:
     """The frames of ``ids``: image_2, and image_3 when ``both_cameras`` and the folder has it. Each
     image is decoded once here, so that a corrupt file is skipped and reported before training."""
     frames, skipped = [], []
     for fid in progress_bar(ids, desc=f"read {what}", unit="frame", leave=False):
-        kf = folder.frame(fid)
         try:
-            labels, calib = kf.labels, kf.calib
-            cams = [2, 3] if both_cameras and kf.has_image_3 else [2]
-            widths = [read_image(kf.paths.image_2 if cam == 2 else kf.paths.image_3).shape[1] for cam in cams]
+            frames += _frames_of(folder.frame(fid), cfg, both_cameras)
         except BadInput as err:
             log.warning("skipping frame %s: %s", fid, err)
             skipped.append({"frame_id": fid, "file": str(err.path), "reason": err.problem})
-            continue
-        paths = kf.paths
-        frames.append(Frame(fid, labels, float(calib.P2[1, 2]), widths[0], functools.partial(read_image, paths.image_2)))
-        if 3 in cams:
-            frames.append(Frame(fid + "_3", _camera_3_labels(labels, calib, cfg.camera_height_m),
-                                float(calib.P(3)[1, 2]), widths[1], functools.partial(read_image, paths.image_3)))
     return frames, skipped
 
 
