@@ -24,6 +24,8 @@ import copy
 import dataclasses
 import logging
 import multiprocessing as mp
+import os
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +36,7 @@ import pandas as pd
 
 from kitti_affordance.core.config import at_least, fraction, one_of, positive
 from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.fileio import atomic_path, write_parquet, write_report
+from kitti_affordance.core.fileio import atomic_path, remove_stale_temps, write_parquet, write_report
 from kitti_affordance.core.indicators import DIST_CAP, INDEX, NAMES
 from kitti_affordance.core.progress import progress_bar
 from kitti_affordance.core.workers import worker_initializer
@@ -150,9 +152,10 @@ class _Episode:
     """One episode's recording: frames (k×210×280×3 uint8), their label rows, and whether a
     collision ended it (after its last frame)."""
 
-    images: np.ndarray
+    images: np.ndarray | None
     rows: list[dict[str, Any]]
     collided: bool
+    spool: str | None = None  # the frames in this temporary file instead (from a pool worker)
 
 
 def _record_episode(seed: int, ep: int, cap: int, cfg: CollectConfig) -> _Episode:
@@ -192,6 +195,39 @@ def _record_episode(seed: int, ep: int, cap: int, cfg: CollectConfig) -> _Episod
     return _Episode(images[: len(rows)], rows, False)
 
 
+SPOOL_NAME = "images_spool"  # a worker's frames: ``.images_spool.<pid>.<random>.tmp`` in the output folder
+_FRAME_BYTES = TORCS_SIZE[0] * TORCS_SIZE[1] * 3
+
+
+def _record_to_spool(seed: int, ep: int, cap: int, cfg: CollectConfig, folder: str) -> _Episode:
+    """:func:`_record_episode` in a pool worker, its frames written to a temporary file in
+    ``folder`` so that only the file's name goes back through the pool's pipe (not 35 MB that
+    the worker would pickle and the parent unpickle: a sixth of the machine's CPU at 6,000 frames)."""
+    res = _record_episode(seed, ep, cap, cfg)
+    fd, tmp = tempfile.mkstemp(prefix=f".{SPOOL_NAME}.{os.getpid()}.", suffix=".tmp", dir=folder)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(memoryview(np.ascontiguousarray(res.images)).cast("B"))
+    return _Episode(None, res.rows, res.collided, tmp)
+
+
+def _append_frames(out_fd: int, res: _Episode, used: int) -> None:
+    """Append the first ``used`` frames of an episode to the open file ``out_fd``: from its array,
+    or copied in the kernel from its spool file (then removed)."""
+    if res.spool is None:
+        view = memoryview(np.ascontiguousarray(res.images[:used])).cast("B")
+        while view:
+            view = view[os.write(out_fd, view):]
+        return
+    left = used * _FRAME_BYTES
+    with open(res.spool, "rb", buffering=0) as src:
+        while left > 0:
+            n = os.copy_file_range(src.fileno(), out_fd, left)
+            if n == 0:
+                raise BadInput(res.spool, f"a worker's frames end {left} bytes early")
+            left -= n
+    os.unlink(res.spool)
+
+
 def _frames_per_episode(cfg: CollectConfig) -> int:
     """Frames an episode records when nothing ends it early."""
     return -(-cfg.episode_steps // cfg.record_every)
@@ -210,7 +246,7 @@ def _renderer() -> Renderer:
 IN_FLIGHT_PER_WORKER = 4  # episodes queued per worker (≤ 4 × 35 MB of images each): none waits for a slower one
 
 
-def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int):
+def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int, spool: Path):
     """Yield (episode index, its recording, frames used of it) in episode order until
     ``frames`` frames are out.
 
@@ -228,13 +264,15 @@ def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int)
             promised = given + sum(cap for _, cap in pending.values())
             while len(pending) < IN_FLIGHT_PER_WORKER * workers and promised < frames:
                 cap = min(per_ep, frames - promised)
-                pending[ep_next] = (_submit(pool, seed, ep_next, cap, cfg), cap)
+                pending[ep_next] = (_submit(pool, seed, ep_next, cap, cfg, spool), cap)
                 ep_next, promised = ep_next + 1, promised + cap
             job, cap = pending.pop(ep_out)
             res = job.get() if pool else job
             need = frames - given
             if len(res.rows) < need and len(res.rows) == cap and not res.collided and cap < per_ep:
                 log.debug("episode %d was cut at %d frames and %d are needed: driven again", ep_out, cap, need)
+                if res.spool is not None:
+                    os.unlink(res.spool)
                 res = _record_episode(seed, ep_out, min(per_ep, need), cfg)  # cut too short: again
             used = min(len(res.rows), need)
             yield ep_out, res, used
@@ -243,13 +281,14 @@ def _episodes_in_order(frames: int, seed: int, cfg: CollectConfig, workers: int)
         if pool:
             pool.terminate()
             pool.join()
+            remove_stale_temps(spool, SPOOL_NAME)  # the workers are gone: what they left is stale
 
 
-def _submit(pool, seed: int, ep: int, cap: int, cfg: CollectConfig):
+def _submit(pool, seed: int, ep: int, cap: int, cfg: CollectConfig, spool: Path):
     """Episode ``ep`` started in ``pool`` (an async result), or run here when there is none."""
     if pool is None:
         return _record_episode(seed, ep, cap, cfg)
-    return pool.apply_async(_record_episode, (seed, ep, cap, cfg))
+    return pool.apply_async(_record_to_spool, (seed, ep, cap, cfg, str(spool)))
 
 
 def collect_driving(out: str | Path, frames: int, seed: int, config: CollectConfig | None = None,
@@ -269,12 +308,12 @@ def collect_driving(out: str | Path, frames: int, seed: int, config: CollectConf
     ep = collisions = 0
     _renderer()  # built before the workers fork, so they share it
     with progress_bar(total=frames, unit="frame", desc="collect_driving", disable=not progress) as bar, \
-            atomic_path(out / "images.npy") as tmp, open(tmp, "wb") as fh:
+            atomic_path(out / "images.npy") as tmp, open(tmp, "wb", buffering=0) as fh:
         # the .npy header, then the frames as they come, in order (memory: the episodes in flight)
         np.lib.format.write_array_header_1_0(fh, {"descr": "|u1", "fortran_order": False,
                                                   "shape": (frames, TORCS_SIZE[1], TORCS_SIZE[0], 3)})
-        for ep_i, res, used in _episodes_in_order(frames, seed, cfg, workers):
-            fh.write(memoryview(np.ascontiguousarray(res.images[:used])).cast("B"))  # no copy through bytes
+        for ep_i, res, used in _episodes_in_order(frames, seed, cfg, workers, out):
+            _append_frames(fh.fileno(), res, used)
             # a collision counts where a one-process run meets it: after the episode's last frame,
             # unless that frame completed the set
             collisions += int(res.collided and used == len(res.rows) and len(rows) + used < frames)

@@ -151,6 +151,25 @@ def test_workers_do_not_change_the_output(tmp_path):
     assert (tmp_path / "w1" / "images.npy").read_bytes() == (tmp_path / "w2" / "images.npy").read_bytes()
     one, two = (read_driving_set(tmp_path / f"w{w}")[1] for w in (1, 2))
     assert one.equals(two) and len(one) == 50
+    # the workers' frames came through spool files: none is left behind
+    assert sorted(p.name for p in (tmp_path / "w2").iterdir()) == ["images.npy", "labels.parquet", "report.json"]
+
+
+def test_spool_files_of_stopped_workers_are_removed(tmp_path):
+    import os
+    import subprocess
+
+    from kitti_affordance.driving import collect as C
+
+    # a worker killed mid-write leaves .images_spool.<its pid>.….tmp; the run's end removes it
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    stale = tmp_path / f".{C.SPOOL_NAME}.{dead.pid}.abc123.tmp"
+    stale.write_bytes(b"partial")
+    mine = tmp_path / f".{C.SPOOL_NAME}.{os.getpid()}.def456.tmp"  # a live writer's: kept
+    mine.write_bytes(b"")
+    list(C._episodes_in_order(5, 0, CollectConfig(episode_steps=30, record_every=3), 2, tmp_path))
+    assert not stale.exists() and mine.exists()
 
 
 def test_an_episode_cut_at_a_cap_is_a_prefix_of_the_whole_one():
