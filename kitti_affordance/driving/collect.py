@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import errno
 import logging
 import multiprocessing as mp
 import os
@@ -221,11 +222,26 @@ def _append_frames(out_fd: int, res: _Episode, used: int) -> None:
     left = used * _FRAME_BYTES
     with open(res.spool, "rb", buffering=0) as src:
         while left > 0:
-            n = os.copy_file_range(src.fileno(), out_fd, left)
+            n = _copy_some(src.fileno(), out_fd, left)
             if n == 0:
                 raise BadInput(res.spool, f"a worker's frames end {left} bytes early")
             left -= n
     os.unlink(res.spool)
+
+
+def _copy_some(src_fd: int, dst_fd: int, count: int) -> int:
+    """Copy up to ``count`` bytes at the files' offsets: in the kernel where the file system can
+    (``copy_file_range``), else through a 16 MB buffer. Returns the bytes copied (0: end of file)."""
+    try:
+        return os.copy_file_range(src_fd, dst_fd, count)
+    except OSError as err:
+        if err.errno not in (errno.EXDEV, errno.ENOSYS, errno.EOPNOTSUPP, errno.EINVAL):
+            raise
+    chunk = os.read(src_fd, min(count, 1 << 24))
+    view = memoryview(chunk)
+    while view:
+        view = view[os.write(dst_fd, view):]
+    return len(chunk)
 
 
 def _frames_per_episode(cfg: CollectConfig) -> int:

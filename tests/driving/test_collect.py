@@ -179,3 +179,23 @@ def test_an_episode_cut_at_a_cap_is_a_prefix_of_the_whole_one():
     short, whole = _record_episode(5, 1, 3, cfg), _record_episode(5, 1, 100, cfg)
     assert len(short.rows) == 3 and len(whole.rows) == 10
     assert np.array_equal(short.images, whole.images[:3]) and short.rows == whole.rows[:3]
+
+
+def test_frames_copy_without_copy_file_range(tmp_path, monkeypatch):
+    import errno
+    import os
+
+    from kitti_affordance.driving import collect as C
+
+    def refuse(*args):
+        raise OSError(errno.EXDEV, "cross-device")
+
+    monkeypatch.setattr(os, "copy_file_range", refuse)  # a file system that cannot: the buffer path
+    src, dst = tmp_path / "a", tmp_path / "b"
+    payload = bytes(range(256)) * 1000
+    src.write_bytes(payload)
+    with open(src, "rb", buffering=0) as s, open(dst, "wb", buffering=0) as d:
+        assert C._copy_some(s.fileno(), d.fileno(), 100_000) == 100_000
+        assert C._copy_some(s.fileno(), d.fileno(), 500_000) == 156_000
+        assert C._copy_some(s.fileno(), d.fileno(), 10) == 0
+    assert dst.read_bytes() == payload
