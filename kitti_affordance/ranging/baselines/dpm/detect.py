@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,24 +9,12 @@ from pathlib import Path
 import numpy as np
 import torch
 import torchvision
-from threadpoolctl import ThreadpoolController
 
 from kitti_affordance.kitti.labels import Object3D, write_labels
 from kitti_affordance.ranging.baselines.dpm.features import Pyramid, feature_pyramid, pyramid_scales
 from kitti_affordance.ranging.baselines.dpm.model import DPMModel, placement_box, score_pyramid
 
 log = logging.getLogger(__name__)
-
-
-@functools.cache
-def _threadpools() -> ThreadpoolController:
-    return ThreadpoolController()
-
-
-def one_blas_thread():
-    """A context in which BLAS runs on one thread. The detector runs its levels on its own threads;
-    OpenBLAS's threads, left spinning after each small product, would take their cores."""
-    return _threadpools().limit(limits=1, user_api="blas")
 
 
 @dataclass(frozen=True)
@@ -179,13 +166,7 @@ def detect(model: DPMModel, rgb: np.ndarray, threshold: float | None = None, nms
     features and scoring over every placement, with NMS over every candidate (the slow path that
     the tests compare the fast one with).
     """
-    with one_blas_thread():
-        return _detect(model, rgb, model.threshold if threshold is None else threshold, nms_iou,
-                       max_detections, horizon_row, band, reference)
-
-
-def _detect(model: DPMModel, rgb: np.ndarray, thr: float, nms_iou: float, max_detections: int,
-            horizon_row: float | None, band: GroundBand | None, reference: bool) -> Detections:
+    thr = model.threshold if threshold is None else threshold
     if band is not None and horizon_row is not None and not reference:
         pyr, rows = banded_pyramid(model, rgb, horizon_row, band)
     else:

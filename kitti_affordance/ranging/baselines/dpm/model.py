@@ -11,6 +11,7 @@ cost) with whole-array shifts.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 from concurrent.futures import ThreadPoolExecutor
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import atomic_path, read_input_bytes
@@ -293,8 +295,26 @@ def score_pyramid(model: DPMModel, pyr: Pyramid, components: list[int] | None = 
     levels are scored ``threads`` at a time (the products and kernels release the GIL).
     ``reference``: :func:`score_pyramid_reference` (whole maps, numpy), which ``rows`` does not limit.
     """
-    if reference:
-        return score_pyramid_reference(model, pyr, components)
+    with _one_blas_thread():
+        if reference:
+            return score_pyramid_reference(model, pyr, components)
+        return _score_levels(model, pyr, components, rows, threads)
+
+
+@functools.cache
+def _threadpools() -> ThreadpoolController:
+    return ThreadpoolController()
+
+
+def _one_blas_thread():
+    """A context in which BLAS runs on one thread: the levels run on the scorer's own threads, and
+    OpenBLAS's threads, left spinning after each small product, would take their cores from the
+    next levels and from the feature pyramid (46 ms with one BLAS thread, 70–84 ms without)."""
+    return _threadpools().limit(limits=1, user_api="blas")
+
+
+def _score_levels(model: DPMModel, pyr: Pyramid, components: list[int] | None,
+                  rows: list[tuple[int, int]] | None, threads: int) -> list[LevelScores]:
     comps = list(range(len(model.components)) if components is None else components)
     sizes = [max(model.components[ci].parts.shape[1:3]) for ci in comps if model.components[ci].n_parts]
     pad = model.deform_radius + max(sizes, default=0)  # as the reference: same zeros, same −inf beyond

@@ -46,7 +46,6 @@ from kitti_affordance.ranging.baselines.dpm.detect import (
     GroundBand,
     banded_pyramid,
     detect,
-    one_blas_thread,
     pyramid_for,
     to_objects,
     write_results,
@@ -484,10 +483,9 @@ def train_model(frames: list[Frame], cfg: DPMTrainConfig, progress: bool = True)
                      min_scale=cfg.min_scale, deform_radius=cfg.deform_radius,
                      threshold=cfg.detect_threshold, meta={"cls": cfg.cls})
     all_frames = frames + ([f.mirrored() for f in frames] if cfg.mirror else [])
-    with one_blas_thread():  # the detector's own threads run the levels
-        samples = _root_stage(model, frames, all_frames, lo_hi, cfg, rng, progress)
-        warped = [len(p) for p in samples.pos]
-        boxes_raw_gt = _latent_stage(model, samples, frames, all_frames, cfg, rng, progress)
+    samples = _root_stage(model, frames, all_frames, lo_hi, cfg, rng, progress)
+    warped = [len(p) for p in samples.pos]
+    boxes_raw_gt = _latent_stage(model, samples, frames, all_frames, cfg, rng, progress)
     _correct_boxes(model, boxes_raw_gt)
     return model, {"frames": len(frames), "warped_positives": warped, "rounds": samples.rounds}
 
