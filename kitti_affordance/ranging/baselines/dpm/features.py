@@ -93,8 +93,14 @@ def _cell_rows(hc: int, rows: tuple[int, int] | None) -> tuple[int, int]:
     return (0, hc) if rows is None else (max(0, int(rows[0])), min(hc, int(rows[1])))
 
 
-def _compiled_input(rgb: np.ndarray, h: int, w: int) -> np.ndarray:
-    img = rgb[:h, :w]
+def _whole_cells(img: np.ndarray, sbin: int) -> np.ndarray:
+    """The image cut to whole ``sbin`` cells (the part levels' input: twice the root map's cells)."""
+    return img[: img.shape[0] // sbin * sbin, : img.shape[1] // sbin * sbin]
+
+
+def _compiled_input(rgb: np.ndarray, sbin: int) -> np.ndarray:
+    """The kernels' input: the image cut to whole ``sbin`` cells, H×W×C uint8 (else float32), contiguous."""
+    img = _whole_cells(rgb, sbin)
     img = img if img.dtype == np.uint8 else img.astype(np.float32)
     return np.ascontiguousarray(img if img.ndim == 3 else img[..., None])
 
@@ -110,7 +116,7 @@ def hog31(rgb: np.ndarray, sbin: int = 8, rows: tuple[int, int] | None = None) -
     c0, c1 = _cell_rows(hc, rows)
     if hc < 3 or wc < 3 or c1 <= c0:
         return out
-    hist = kernels.cell_histograms(_compiled_input(rgb, hc * sbin, wc * sbin), sbin, c0, c1)
+    hist = kernels.cell_histograms(_compiled_input(rgb, sbin), sbin, c0, c1)
     kernels.normalise_cells(hist, c0, c1, out)
     return out
 
@@ -130,7 +136,7 @@ def hog31_octave(rgb: np.ndarray, sbin: int, rows: tuple[int, int] | None,
         return coarse, fine
     c0, c1 = _cell_rows(hc, rows) if hc >= 3 and wc >= 3 else (0, 0)
     f0, f1 = _cell_rows(2 * hc, half_rows)
-    img = _compiled_input(rgb, hc * sbin, wc * sbin)
+    img = _compiled_input(rgb, sbin)
     h_fine, h_coarse = kernels.cell_histogram_pair(img, sbin // 2, f0, f1, sbin, c0, c1)
     kernels.normalise_cells(h_coarse, c0, c1, coarse)
     kernels.normalise_cells(h_fine, f0, f1, fine)
@@ -228,11 +234,6 @@ def level_images(rgb: np.ndarray, root_scales: Sequence[float], interval: int) -
         h, w = up.shape[0] // 2, up.shape[1] // 2
         out.append(cv2.resize(up[: 2 * h, : 2 * w], (max(w, 1), max(h, 1)), interpolation=cv2.INTER_AREA))
     return out
-
-
-def _whole_cells(img: np.ndarray, sbin: int) -> np.ndarray:
-    """The image cut to whole ``sbin`` cells (the part levels' input: twice the root map's cells)."""
-    return img[: img.shape[0] // sbin * sbin, : img.shape[1] // sbin * sbin]
 
 
 def _pyramid_reference(rgb: np.ndarray, sbin: int, interval: int, root_scales: list[float]) -> Pyramid:

@@ -548,7 +548,7 @@ def train_dpm(config_path: str | Path, data_root: str | Path, work_dir: str | Pa
     train_frames, skipped = _load_frames(folder, train_ids, "train", cfg, cfg.use_image_3)
     if not train_frames:
         raise BadInput(split_dir, "no readable train frames")
-    n_train = len({f.frame_id.removesuffix("_3") for f in train_frames})
+    n_train = len(train_ids) - len(skipped)  # frames; train_frames holds their images
     model, stats = train_model(train_frames, cfg)
     model.meta.update({"config": asdict(cfg), "data": str(split_dir)})
     model.save(work / "model.npz")
