@@ -18,53 +18,56 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 
-_CHILD = r"""
-import json, sys, time
-from pathlib import Path
-from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.images import read_image
-from kitti_affordance.kitti.labels import read_labels
-from kitti_affordance.ranging.baselines.ap import MODERATE, average_precision
-from kitti_affordance.ranging.baselines.dpm.detect import GroundBand, detect, to_objects
-from kitti_affordance.ranging.baselines.dpm.model import DPMModel
-split, model_path, out = Path(sys.argv[1]), sys.argv[2], Path(sys.argv[3])
-ids = sys.argv[4].split(",")
-model = DPMModel.load(model_path)
-gts, res, boxes = {}, {"band": {}, "whole": {}}, {"band": {}, "whole": {}}
-t0 = time.perf_counter()
-for fid in ids:
-    rgb = read_image(split / "image_2" / f"{fid}.png")
-    cy = float(Calibration.from_file(split / "calib" / f"{fid}.txt").P2[1, 2])
-    gts[fid] = read_labels(split / "label_2" / f"{fid}.txt")
-    for name, kw in (("band", {"horizon_row": cy, "band": GroundBand()}), ("whole", {})):
-        d = detect(model, rgb, **kw)
-        res[name][fid] = to_objects(d)
-        boxes[name][fid] = d.boxes.tolist()
-secs = time.perf_counter() - t0
-report = {"seconds": secs, "boxes": boxes}
-for name in res:
-    r = average_precision(gts, res[name], "Car", MODERATE)
-    report[name] = {"ap": r["ap"], "exact": r["ap_r40_exact"], "n_det": sum(len(v) for v in res[name].values())}
-out.write_text(json.dumps(report))
-"""
+def detect_frames(split: Path, model_path: Path, ids: list[str], out: Path) -> None:
+    """Detect on ``ids`` with and without the ground band (the package first on ``sys.path``: this
+    tree's or an old one's) and write AP, box counts, seconds and the boxes to ``out`` (JSON)."""
+    from kitti_affordance.kitti.calib import Calibration
+    from kitti_affordance.kitti.images import read_image
+    from kitti_affordance.kitti.labels import read_labels
+    from kitti_affordance.ranging.baselines.ap import MODERATE, average_precision
+    from kitti_affordance.ranging.baselines.dpm.detect import GroundBand, detect, to_objects
+    from kitti_affordance.ranging.baselines.dpm.model import DPMModel
+
+    model = DPMModel.load(model_path)
+    gts, res, boxes = {}, {"band": {}, "whole": {}}, {"band": {}, "whole": {}}
+    t0 = time.perf_counter()
+    for fid in ids:
+        rgb = read_image(split / "image_2" / f"{fid}.png")
+        cy = float(Calibration.from_file(split / "calib" / f"{fid}.txt").P2[1, 2])
+        gts[fid] = read_labels(split / "label_2" / f"{fid}.txt")
+        for name, kw in (("band", {"horizon_row": cy, "band": GroundBand()}), ("whole", {})):
+            d = detect(model, rgb, **kw)
+            res[name][fid] = to_objects(d)
+            boxes[name][fid] = d.boxes.tolist()
+    report: dict = {"seconds": time.perf_counter() - t0, "boxes": boxes}
+    for name in res:
+        r = average_precision(gts, res[name], "Car", MODERATE)
+        report[name] = {"ap": r["ap"], "exact": r["ap_r40_exact"], "n_det": sum(len(v) for v in res[name].values())}
+    out.write_text(json.dumps(report))
 
 
 def run_tree(tree: Path | None, split: Path, model: Path, ids: list[str], out: Path) -> dict:
+    """:func:`detect_frames` in a fresh process, with ``tree``'s package (None: this one)."""
     env = dict(os.environ)
     if tree is not None:
         env["PYTHONPATH"] = str(tree) + os.pathsep + env.get("PYTHONPATH", "")
-    subprocess.run([sys.executable, "-c", _CHILD, str(split), str(model), str(out), ",".join(ids)],
+    subprocess.run([sys.executable, __file__, "--child", str(split), str(model), str(out), ",".join(ids)],
                    env=env, check=True, cwd=tree or REPO)
     return json.loads(out.read_text())
 
 
 def main() -> None:
+    if sys.argv[1:2] == ["--child"]:  # run_tree's fresh process
+        split, model, out, ids = sys.argv[2:6]
+        detect_frames(Path(split), Path(model), ids.split(","), Path(out))
+        return
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", type=Path, required=True)
     ap.add_argument("--root", type=Path, required=True, help="KITTI root or split folder with labels")
@@ -72,6 +75,7 @@ def main() -> None:
     ap.add_argument("--max-frames", type=int, default=200)
     ap.add_argument("--old-rev", default="d7b4904~1")
     args = ap.parse_args()
+    args.model, args.root = args.model.resolve(), args.root.resolve()  # the children run in other folders
     split = args.root / "training" if (args.root / "training").is_dir() else args.root
     ids = args.frame_list.read_text().split() if args.frame_list else sorted(p.stem for p in (split / "label_2").glob("*.txt"))
     ids = ids[: args.max_frames or None]
