@@ -16,7 +16,8 @@ data:
 training:
   command: OMP_NUM_THREADS=2 nice -n 10 train configs/dpm_full.yaml --data synth --work-dir dpm_full
   config: configs/dpm_full.yaml
-  machine: 2-core AMD EPYC VM (Linux), nothing else training; 2 threads
+  machine: '2-core AMD EPYC VM (Linux), 2 threads, no other training (short test runs took about one CPU-minute
+    beside it, so the minutes are an upper bound)'
   iterations: 1 root-mining + 1 latent rounds on 3000 train frames
   minutes: 24.7
   stopped: null
