@@ -26,6 +26,20 @@ def test_truncated_bin_is_bad_input(tmp_path):
         read_velodyne(p)
 
 
+@pytest.mark.parametrize("column, refused", [(0, True), (1, True), (2, True), (3, False)])
+def test_non_finite_coordinates_refused_reflectance_kept(tmp_path, column, refused):
+    """A NaN or infinite x, y or z makes the scan bad input; a NaN reflectance alone does not."""
+    pts = np.arange(40, dtype=np.float32).reshape(10, 4)
+    pts[7, column] = np.nan if column % 2 else -np.inf
+    write_velodyne(tmp_path / "000004.bin", pts)
+    if refused:
+        with pytest.raises(BadInput, match=r"000004\.bin: scan holds NaN or infinite coordinates"):
+            read_velodyne(tmp_path / "000004.bin")
+    else:
+        got = read_velodyne(tmp_path / "000004.bin")
+        assert np.isnan(got[7, 3]) and np.array_equal(got[:, :3], pts[:, :3])
+
+
 def test_points_in_box_against_open3d():
     """Counts inside each real box agree with open3d's oriented-box test (a different computation)."""
     calib = Calibration.from_file(SAMPLE / "calib" / "000002.txt")
