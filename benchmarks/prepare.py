@@ -6,11 +6,15 @@ one run.
         [--old-rev 3cb4e30] [--root R]
 
 Without ``--root`` it builds a folder of copies of the three bundled real KITTI frames
-(``--image-3`` adds a copy of each image as ``image_3``, as KITTI has). Each prepare runs in a
+(``--image-3`` adds a copy of each image as ``image_3``, as KITTI has, and an
+``ImageSets/train.txt`` naming every frame: only a training split's frames are augmented, so
+only they have their ``image_3`` read). Each prepare runs in a
 fresh Python process that imports the package, then times ``prepare_kitti(root, out,
 workers=…)`` (imports excluded, as in the floor); ``--old-rev`` runs the same call from that
-git revision's package (``git archive`` into a temporary folder). The floor (``cv2.imread`` of every image, ``np.fromfile``
-of every ``.bin``, the same forked workers, warm page cache) is measured before each prepare.
+git revision's package (``git archive`` into a temporary folder). The floor (``cv2.imread`` of every image prepare reads —
+``image_2`` of every frame, ``image_3`` of the frames of a training split, from prepare's own
+split plan —, ``np.fromfile`` of every ``.bin``, the same forked workers, warm page cache) is
+measured before each prepare.
 
 Memory: while a prepare runs, every 20 ms the benchmark reads ``RssAnon`` (anonymous resident
 memory: heap, numpy arrays; not the file-backed pages of memory-mapped outputs or the page
@@ -36,6 +40,8 @@ import cv2
 import numpy as np
 
 from kitti_affordance.core.resources import kitti_sample_root
+from kitti_affordance.kitti.layout import plan_splits
+from kitti_affordance.ranging.prepare import PrepareConfig
 
 SAMPLE = kitti_sample_root() / "training"
 REPO = Path(__file__).resolve().parents[1]
@@ -61,6 +67,9 @@ def build_copies(dst: Path, n: int, image_3: bool) -> Path:
             shutil.copy(SAMPLE / d / f"00000{i % 3}.{ext}", dst / "training" / d / f"{i:06d}.{ext}")
         if image_3:
             shutil.copy(SAMPLE / "image_2" / f"00000{i % 3}.png", dst / "training" / "image_3" / f"{i:06d}.png")
+    if image_3:  # a training split, so that prepare reads image_3 (it augments training frames only)
+        (dst / "ImageSets").mkdir()
+        (dst / "ImageSets" / "train.txt").write_text("".join(f"{i:06d}\n" for i in range(n)))
     return dst
 
 
@@ -71,14 +80,27 @@ def _floor_one(files: tuple[Path, ...]) -> int:
     return n
 
 
-def floor(split_dir: Path, workers: int) -> float:
-    """Frames/s of decoding every image and reading every .bin over ``workers`` forked processes."""
+def floor_tasks(split_dir: Path) -> list[tuple[Path, ...]]:
+    """Per frame, the files prepare reads: ``image_2``, ``image_3`` where the frame is in a
+    training split (``PrepareConfig.train_splits``, with ``use_image_3``) and the file exists,
+    and ``velodyne``; splits from :func:`plan_splits`, as prepare plans them."""
+    cfg = PrepareConfig()
+    plan = plan_splits(split_dir)
+    augmented: dict[tuple[Path, str], bool] = {}
+    for name, ids in plan.ids.items():
+        for f in ids:
+            key = (plan.folders[name], f)
+            augmented[key] = augmented.get(key, False) or (name in cfg.train_splits and cfg.use_image_3)
     tasks = []
-    for lab in sorted((split_dir / "label_2").glob("*.txt")):
-        f = lab.stem
-        cand = [split_dir / "image_2" / f"{f}.png", split_dir / "image_3" / f"{f}.png",
-                split_dir / "velodyne" / f"{f}.bin"]
-        tasks.append(tuple(p for p in cand if p.is_file()))
+    for (folder, f), aug in sorted(augmented.items()):
+        cand = [folder / "image_2" / f"{f}.png"] + ([folder / "image_3" / f"{f}.png"] if aug else [])
+        tasks.append(tuple(p for p in cand + [folder / "velodyne" / f"{f}.bin"] if p.is_file()))
+    return tasks
+
+
+def floor(tasks: list[tuple[Path, ...]], workers: int) -> float:
+    """Frames/s of decoding the images and reading the .bin of every task over ``workers``
+    forked processes."""
     t0 = time.perf_counter()
     if workers > 1:
         with mp.get_context("fork").Pool(workers) as pool:
@@ -167,16 +189,19 @@ def main() -> None:
         tmp = Path(tmp)
         root = args.root or build_copies(tmp / "kitti", args.frames, args.image_3)
         split_dir = root / "training" if (root / "training").is_dir() else root
-        n = len(list((split_dir / "label_2").glob("*.txt")))
+        tasks = floor_tasks(split_dir)
+        n = len(tasks)
+        n_image_3 = sum(p.parent.name == "image_3" for t in tasks for p in t)
         trees = {"new": REPO}
         if args.old_rev:
             trees = {"old": old_tree(args.old_rev, tmp / "old_tree"), **trees}
-        floor(split_dir, args.workers)  # warm the page cache
-        print(f"frames={n} workers={args.workers} image_3={(split_dir / 'image_3').is_dir()}")
+        floor(tasks, args.workers)  # warm the page cache
+        print(f"frames={n} workers={args.workers}: image_2 {n}, image_3 {n_image_3} (those prepare reads), velodyne "
+              f"{sum(p.suffix == '.bin' for t in tasks for p in t)}")
         for name, tree in trees.items():
             best = None
             for r in range(args.repeats):
-                f_fps = floor(split_dir, args.workers)
+                f_fps = floor(tasks, args.workers)
                 res = run_prepare(tree, root, tmp / f"out_{name}_{r}", args.workers)
                 p_fps = n / res["seconds"]
                 if best is None or f_fps / p_fps < best[0]:
