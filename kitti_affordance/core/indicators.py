@@ -100,3 +100,31 @@ def active_mask(values: np.ndarray) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         beyond = np.where(_SENT < _THR, v <= _THR, v >= _THR)
     return ~np.where(np.isnan(_SENT), False, beyond)
+
+
+# the indicator each one is read from in the mirrored image, and its sign there
+_MIRROR_FROM = np.array([INDEX[n] for n in (
+    "angle", "toMarking_RR", "toMarking_MR", "toMarking_ML", "toMarking_LL", "dist_RR", "dist_MM", "dist_LL",
+    "toMarking_R", "toMarking_M", "toMarking_L", "dist_R", "dist_L")])
+_MIRROR_SIGN = np.array([-1.0, -1, -1, -1, -1, 1, 1, 1, -1, -1, -1, 1, 1])
+
+
+def mirror(values: np.ndarray) -> np.ndarray:
+    """The indicators (…×13, physical units) of the horizontally flipped image.
+
+    A flip about the principal point's column, with the camera on the host's centreline and
+    level (the simulator's ``torcs`` camera: ``cx = (W − 1)/2``, ``left = 0``), is the image of
+    the world mirrored across the host's axis: lateral offsets change sign, left and right swap,
+    gaps stay::
+
+        angle → −angle            toMarking_LL ↔ −toMarking_RR    dist_LL ↔ dist_RR
+        toMarking_ML ↔ −toMarking_MR    toMarking_M → −toMarking_M    dist_MM → dist_MM
+        toMarking_L ↔ −toMarking_R      dist_L ↔ dist_R
+
+    An indicator read from an inactive one takes its own sentinel (``toMarking_M``'s is +3
+    on both sides, so it is not negated). Gaps are measured along the host's line, which the
+    mirror keeps, so they are exact on curves too.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    src = v[..., _MIRROR_FROM]
+    return np.where(active_mask(v)[..., _MIRROR_FROM], src * _MIRROR_SIGN, _INACTIVE)

@@ -27,6 +27,7 @@ from torch.utils.data import Dataset
 
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import NAMES, denormalise, normalise
+from kitti_affordance.core.indicators import mirror as mirror_indicators
 from kitti_affordance.sim.camera import TORCS_SIZE
 from kitti_affordance.training.layers import resize_antialiased
 
@@ -157,25 +158,35 @@ def read_driving_set(root: str | Path) -> tuple[np.ndarray, pd.DataFrame]:
 
 
 class DrivingSamples(Dataset):
-    """Torch items ``(image 3×210×280 uint8, target float32)`` of one split of a collected set."""
+    """Torch items ``(image 3×210×280 uint8, target float32)`` of one split of a collected set.
 
-    def __init__(self, root: str | Path, task: str, split: str) -> None:
+    ``mirror``: twice the items; item ``n + i`` is item ``i`` flipped left–right, its target
+    :func:`kitti_affordance.core.indicators.mirror` of the indicators (affordance) or the
+    negated steering (reflex): exact for the ``torcs`` camera, whose principal point is the
+    image's middle column and which sits on the host's centreline.
+    """
+
+    def __init__(self, root: str | Path, task: str, split: str, mirror: bool = False) -> None:
         self.images, labels = read_driving_set(root)
         self.rows = np.flatnonzero(labels["split"].to_numpy() == split)
         lab = labels.iloc[self.rows]
+        self.physical = lab[list(NAMES)].to_numpy()
         if task == "affordance":
-            self.targets = normalise(lab[list(NAMES)].to_numpy()).astype(np.float32)
+            targets = [normalise(self.physical)] + ([normalise(mirror_indicators(self.physical))] if mirror else [])
         elif task == "reflex":
-            self.targets = steer_to_unit(lab["steer"].to_numpy())[:, None].astype(np.float32)
+            steer = lab["steer"].to_numpy()
+            targets = [steer_to_unit(steer)[:, None]] + ([steer_to_unit(-steer)[:, None]] if mirror else [])
         else:
             raise ValueError(f"unknown task {task!r}")
-        self.physical = lab[list(NAMES)].to_numpy()
+        self.targets = np.concatenate(targets).astype(np.float32)
 
     def __len__(self) -> int:
-        return len(self.rows)
+        return len(self.targets)
 
     def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
-        img = np.array(self.images[self.rows[i]])  # a writable copy of the memmap row
+        n = len(self.rows)
+        img = self.images[self.rows[i % n]]
+        img = np.array(img[:, ::-1] if i >= n else img)  # a writable copy of the memmap row
         return torch.from_numpy(img).permute(2, 0, 1), torch.from_numpy(self.targets[i])
 
 

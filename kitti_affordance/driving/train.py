@@ -39,6 +39,7 @@ class AffordanceTrainConfig:
     lr_step: int = at_least(20000, 1)
     lr_gamma: float = ranged(0.1, 0, 1, lo_open=True)
     warmup_iterations: int = at_least(0, 0)
+    mirror: bool = False  # train split only: each frame also flipped left-right, its targets mirrored
     batch_size: int = at_least(64, 1)
     iterations: int = at_least(3000, 1)
     val_every: int = at_least(500, 1)
@@ -71,7 +72,7 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         raise BadInput(config_path, f"kind must be affordance or reflex here, got {cfg.kind!r}")
     if "test" in (cfg.train_split, cfg.val_split):
         raise BadInput(config_path, "train_split / val_split may not be 'test': only evaluate reads the test roads")
-    train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split)
+    train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror)
     val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split)
     if len(train_ds) == 0:
         raise BadInput(data_root, f"no samples in split {cfg.train_split!r}")

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+import torch
 import yaml
 
 from kitti_affordance.core.indicators import NAMES, active_mask
@@ -59,6 +60,28 @@ def test_a_bad_split_cycle_is_refused(tmp_path):
 
     with pytest.raises(BadInput, match="split_cycle"):
         collect_driving(tmp_path / "x", 3, seed=0, config=CollectConfig(split_cycle=("train", "dev")), progress=False)
+
+
+def test_mirrored_samples_are_flipped_frames_with_swapped_targets(collected):
+    """``mirror=True``: item n + i is item i flipped left–right; its targets swap left and right.
+    By the normalisations' ranges (angle ±0.5 rad, toMarking_ML [−5, 0] and MR [0, 5] m, the
+    reflex's ±0.1 rad), a value and its mirror's targets add up to 1.0; gaps are copied."""
+    plain = DrivingSamples(collected, "affordance", "train")
+    twin = DrivingSamples(collected, "affordance", "train", mirror=True)
+    n = len(plain)
+    assert len(twin) == 2 * n
+    col = {k: NAMES.index(k) for k in ("angle", "toMarking_ML", "toMarking_MR", "dist_LL", "dist_RR", "dist_MM")}
+    for i in range(n):
+        (x, y), (xm, ym) = plain[i], twin[n + i]
+        assert torch.equal(twin[i][0], x) and torch.equal(xm, x.flip(2))
+        assert float(y[col["angle"]] + ym[col["angle"]]) == pytest.approx(1.0, abs=1e-6)
+        act = active_mask(plain.physical[i])
+        if act[col["toMarking_ML"]] and act[col["toMarking_MR"]]:
+            assert float(y[col["toMarking_MR"]] + ym[col["toMarking_ML"]]) == pytest.approx(1.0, abs=1e-6)
+        assert float(ym[col["dist_LL"]]) == float(y[col["dist_RR"]]) and float(ym[col["dist_MM"]]) == float(y[col["dist_MM"]])
+    reflex, reflex_m = DrivingSamples(collected, "reflex", "train"), DrivingSamples(collected, "reflex", "train", mirror=True)
+    for i in range(n):
+        assert float(reflex[i][1][0] + reflex_m[n + i][1][0]) == pytest.approx(1.0, abs=1e-6)
 
 
 def test_train_affordance_then_drive_convnet(collected, tmp_path):
