@@ -10,4 +10,6 @@ camera: torcs                # 280x210, the affordance net's view
 max_sim_s_per_km: 600.0
 device: cpu
 video_every: 1
+video_from_s: 0.0          # video only from this simulated second ...
+video_to_s: 0.0            # ... to this one (0: to the end): a clip of one moment
 angle_smoothing: 0.0         # convnet: EMA weight of the previous `angle` estimate (0: none; docs/driving.md)

@@ -51,6 +51,8 @@ class DriveConfig:
     max_sim_s_per_km: float = positive(600.0)  # give up (and report) when this slow
     device: str = "cpu"
     video_every: int = at_least(1, 1)  # write every n-th control step to the video
+    video_from_s: float = at_least(0.0, 0)  # video: only the control steps at simulated t >= this (s)
+    video_to_s: float = at_least(0.0, 0)  # ... and t <= this (s; 0: to the end): a clip of one moment
     angle_smoothing: float = ranged(0.0, 0, 1, hi_open=True)  # convnet: weight of the previous estimate in an EMA of `angle` (0: none)
 
 
@@ -253,6 +255,11 @@ def _command(percept: _Perception, world: World, ctrl: Controller, cfg: DriveCon
     return cmd, cmd.steer, est, image, prev_angle
 
 
+def _in_clip(t: float, cfg: DriveConfig) -> bool:
+    """Whether simulated time ``t`` (s) is inside the video window ``[video_from_s, video_to_s]``."""
+    return t >= cfg.video_from_s - 1e-9 and (cfg.video_to_s <= 0 or t <= cfg.video_to_s + 1e-9)
+
+
 def _run_loop(world: World, ctrl: Controller, percept: _Perception, cfg: DriveConfig, km: float,
               writer, progress: bool) -> tuple[_Tally, int]:
     """Drive until ``km`` km or the ``max_sim_s_per_km`` budget; returns (tally, steps)."""
@@ -264,7 +271,7 @@ def _run_loop(world: World, ctrl: Controller, percept: _Perception, cfg: DriveCo
     with progress_bar(total=round(target_m), unit="m", desc=f"drive {percept.kind}", disable=not progress) as bar:
         while tally.dist < target_m and step < max_steps:
             cmd, steer, est, image, prev_angle = _command(percept, world, ctrl, cfg, prev_angle)
-            if writer is not None and step % cfg.video_every == 0:
+            if writer is not None and step % cfg.video_every == 0 and _in_clip(world.t, cfg):
                 writer.add(image, world, est if percept.kind != "reflex" else None)
             info = world.step(steer, cmd.throttle, cmd.brake)
             step += 1

@@ -97,3 +97,18 @@ def test_the_disk_is_judged_full_while_the_partial_video_still_fills_it(tmp_path
     with pytest.raises(BadInput, match=r"cannot write \(no space left on device: the video holds 1 of 3 frames\)"):
         w.close()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_clip_holds_only_the_steps_of_its_window(tmp_path):
+    """``video_from_s: 2.0``, ``video_to_s: 3.5`` at 10 Hz: the control steps at t = 2.0, 2.1, …,
+    3.5 s, 16 frames, of a drive of ≈ 6.7 s (100 m from 54 km/h)."""
+    import yaml
+
+    from kitti_affordance.cli import drive
+
+    cfg = tmp_path / "clip.yaml"
+    cfg.write_text(yaml.safe_dump({"video_from_s": 2.0, "video_to_s": 3.5}))
+    video = tmp_path / "clip.mp4"
+    assert drive.main(["--perception", "gt", "--km", "0.1", "--seed", "1", "--out", str(tmp_path / "d.json"),
+                       "--video", str(video), "--config", str(cfg), "--no-progress"]) == 0
+    assert _decoded_frames(video) == 16
