@@ -1,53 +1,55 @@
 name: affordance
 file: affordance.pt
 kind: affordance
-description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) of configs/affordance_light.yaml,
-  6000 iterations of 64 on 17,556 collected frames (roads disjoint from val and test), best.pt picked
-  on val. The default of drive --perception convnet and perceive. Table 1 on the test roads and a 200
-  km drive on the evaluation roads 1000-1009 are in docs/results.md (15 collisions in 200 km: not yet
-  the paper''s standard).'
+description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) of configs/affordance_mirror.yaml
+  (issue 17): 16,000 iterations of 64 on 35,156 collected frames, each also mirrored (70,312 samples;
+  roads disjoint from val and test), best.pt picked on val (the last validation, 16,000). The default
+  of drive --perception convnet and perceive. Table 1 on the test roads (4 of 13 indicators at or under
+  the paper) and a 200 km drive on the evaluation roads 1000-1009 (1 collision) are in docs/results.md.'
 data:
-  command: collect_driving --out drv --frames 25000 --seed 31 --workers 1 (configs/collect_driving.yaml)
+  command: collect_driving --out drv50 --frames 50000 --seed 31 --workers 2 (configs/collect_driving.yaml;
+    148.6 s)
   seed: 31
   frames:
-    train: 17556
-    val: 2600
-    test: 4844
-  roads: 'train 89 roads, val 13 (3, 13, ..., 123), test 25 (4, 9, 14, ...): collect report.json'
+    train: 35156
+    val: 5000
+    test: 9844
+  roads: 'train 177 roads, val 25 (3, 13, ..., 243), test 50 (4, 9, 14, ..., 249): collect report.json;
+    the first 127 are the roads of the earlier 25,000-frame set'
 training:
-  command: OMP_NUM_THREADS=1 nice -n 19 train configs/affordance_light.yaml --data drv --work-dir aff
-  config: configs/affordance_light.yaml
-  machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
-    one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
-  iterations: 6000
-  minutes: 25.8
+  command: OMP_NUM_THREADS=2 nice -n 5 train configs/affordance_mirror.yaml --data drv50 --work-dir aff_m
+  config: configs/affordance_mirror.yaml
+  machine: '2-core AMD EPYC VM (Linux, torch 2.15 CPU), 2 threads; stopped (SIGSTOP) for 15.6 min of benchmarks,
+    and a test suite (12 min, nice 10) ran beside it: the minutes below are wall-clock including the stop'
+  iterations: 16000
+  minutes: 64.8
   stopped: iterations done
-  best_val: 1.7623799837961753
+  best_val: 1.3279887809293967
 metrics:
   split: test
   values:
-    mae_angle: 0.0322
-    mae_toMarking_LL: 0.4474
-    mae_toMarking_ML: 0.1854
-    mae_toMarking_MR: 0.2061
-    mae_toMarking_RR: 0.4411
-    mae_dist_LL: 8.6999
-    mae_dist_MM: 6.3731
-    mae_dist_RR: 8.6545
-    mae_toMarking_L: 1.162
-    mae_toMarking_M: 0.6638
-    mae_toMarking_R: 0.8937
-    mae_dist_L: 17.7307
-    mae_dist_R: 16.2595
-    drive_km: 200.0
-    drive_collisions: 15
-    drive_collisions_per_100km: 7.5
+    mae_angle: 0.0216
+    mae_toMarking_LL: 0.3637
+    mae_toMarking_ML: 0.1517
+    mae_toMarking_MR: 0.1557
+    mae_toMarking_RR: 0.3626
+    mae_dist_LL: 7.3824
+    mae_dist_MM: 4.819
+    mae_dist_RR: 6.617
+    mae_toMarking_L: 0.7239
+    mae_toMarking_M: 0.4294
+    mae_toMarking_R: 0.6221
+    mae_dist_L: 13.2934
+    mae_dist_R: 11.5083
+    drive_km: 200.01
+    drive_collisions: 1
+    drive_collisions_per_100km: 0.5
     drive_offroad_s: 0.0
-  note: Table 1 layout (angle rad, the rest m) on the 4,844 test frames (25 test roads); drive on evaluation
+  note: Table 1 layout (angle rad, the rest m) on the 9,844 test frames (50 test roads); drive on evaluation
     roads 1000-1009, 20 km each
-  command: evaluate --affordance aff/best.pt --data drv --out eval_aff; drive --perception convnet --checkpoint
-    aff/best.pt --km 20 --seeds 1000-1009 --out drive_cnn/drive.json
-code: main 32668ee (each step imports the code of main when it starts; later steps with 48da95b / a57c86d,
-  which change videos, config cross-field checks and docs only)
+  command: evaluate --affordance aff_m/best.pt --data drv50 --out eval_B50; drive --perception convnet
+    --checkpoint aff_m/best.pt --km 20 --seeds 1000-1004 --out drive_B_a/drive.json (and 1005-1009 into
+    drive_B_b, side by side, one thread each)
+code: main c689c59 (training; evaluation and drives with 0dfbbcd, which changes docs and benchmarks only)
 size_bytes: 769085
-sha256: c5cceee57c02d05027d785d512347b3ad3ef744fb1811f17acba7956c8fb02eb
+sha256: a2919a61a09ba041b9e93d78d75bb22f7e3710fea68ad05e55b19d03b3eeab3d
