@@ -50,6 +50,6 @@ metrics:
   command: evaluate --affordance aff_m/best.pt --data drv50 --out eval_B50; drive --perception convnet
     --checkpoint aff_m/best.pt --km 20 --seeds 1000-1004 --out drive_B_a/drive.json (and 1005-1009 into
     drive_B_b, side by side, one thread each)
-code: main c689c59 (training; evaluation and drives with 0dfbbcd, which changes docs and benchmarks only)
+code: main c689c59 (training; evaluation and drives with 8621fb3, which adds the drive video window and changes docs and benchmarks only)
 size_bytes: 769085
 sha256: a2919a61a09ba041b9e93d78d75bb22f7e3710fea68ad05e55b19d03b3eeab3d
