@@ -106,8 +106,11 @@ class _Perception:
             from kitti_affordance.sim.render import Renderer
             self.renderer = Renderer(preset(cfg.camera))
 
-    def image(self, world: World) -> np.ndarray | None:
-        return None if self.renderer is None else self.renderer.render(world.scene())
+    def image(self, world: World, wanted: bool = True) -> np.ndarray | None:
+        """The camera frame, when the perception needs it (convnet, reflex) or the caller does
+        (``wanted``: a video frame of gt perception); else None, nothing rendered."""
+        needed = self.kind != "gt" or wanted
+        return None if self.renderer is None or not needed else self.renderer.render(world.scene())
 
     def estimate(self, world: World, image: np.ndarray | None) -> np.ndarray:
         """13 indicators (physical) for gt/convnet; a 1-vector steering angle (rad) for reflex."""
@@ -239,10 +242,11 @@ class _Tally:
 
 
 def _command(percept: _Perception, world: World, ctrl: Controller, cfg: DriveConfig,
-             prev_angle: float | None) -> tuple[Any, float, np.ndarray, np.ndarray | None, float | None]:
+             prev_angle: float | None, want_image: bool = True
+             ) -> tuple[Any, float, np.ndarray, np.ndarray | None, float | None]:
     """One control step's perception and command: (cmd, steer rad, estimate, image, angle kept
-    for the smoothing)."""
-    image = percept.image(world)
+    for the smoothing); ``want_image``: the frame is wanted beyond the perception (a video)."""
+    image = percept.image(world, want_image)
     est = percept.estimate(world, image)
     if percept.kind == "convnet" and cfg.angle_smoothing > 0:
         est = smooth_angle(prev_angle, est, cfg.angle_smoothing)
@@ -270,8 +274,9 @@ def _run_loop(world: World, ctrl: Controller, percept: _Perception, cfg: DriveCo
     prev_angle: float | None = None
     with progress_bar(total=round(target_m), unit="m", desc=f"drive {percept.kind}", disable=not progress) as bar:
         while tally.dist < target_m and step < max_steps:
-            cmd, steer, est, image, prev_angle = _command(percept, world, ctrl, cfg, prev_angle)
-            if writer is not None and step % cfg.video_every == 0 and _in_clip(world.t, cfg):
+            record = writer is not None and step % cfg.video_every == 0 and _in_clip(world.t, cfg)
+            cmd, steer, est, image, prev_angle = _command(percept, world, ctrl, cfg, prev_angle, record)
+            if record:
                 writer.add(image, world, est if percept.kind != "reflex" else None)
             info = world.step(steer, cmd.throttle, cmd.brake)
             step += 1

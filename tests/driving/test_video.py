@@ -99,16 +99,22 @@ def test_the_disk_is_judged_full_while_the_partial_video_still_fills_it(tmp_path
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_clip_holds_only_the_steps_of_its_window(tmp_path):
+def test_a_clip_holds_only_the_steps_of_its_window(tmp_path, monkeypatch):
     """``video_from_s: 2.0``, ``video_to_s: 3.5`` at 10 Hz: the control steps at t = 2.0, 2.1, …,
-    3.5 s, 16 frames, of a drive of ≈ 6.7 s (100 m from 54 km/h)."""
+    3.5 s, 16 frames, of a drive of ≈ 6.7 s (100 m from 54 km/h); a gt drive renders those 16
+    frames only."""
     import yaml
 
     from kitti_affordance.cli import drive
+    from kitti_affordance.sim.render import Renderer
 
+    renders = []
+    real_render = Renderer.render
+    monkeypatch.setattr(Renderer, "render", lambda self, *a, **k: renders.append(1) or real_render(self, *a, **k))
     cfg = tmp_path / "clip.yaml"
     cfg.write_text(yaml.safe_dump({"video_from_s": 2.0, "video_to_s": 3.5}))
     video = tmp_path / "clip.mp4"
     assert drive.main(["--perception", "gt", "--km", "0.1", "--seed", "1", "--out", str(tmp_path / "d.json"),
                        "--video", str(video), "--config", str(cfg), "--no-progress"]) == 0
     assert _decoded_frames(video) == 16
+    assert len(renders) == 16
