@@ -215,9 +215,7 @@ def _append_frames(out_fd: int, res: _Episode, used: int) -> None:
     """Append the first ``used`` frames of an episode to the open file ``out_fd``: from its array,
     or copied in the kernel from its spool file (then removed)."""
     if res.spool is None:
-        view = memoryview(np.ascontiguousarray(res.images[:used])).cast("B")
-        while view:
-            view = view[os.write(out_fd, view):]
+        _write_all(out_fd, memoryview(np.ascontiguousarray(res.images[:used])).cast("B"))
         return
     left = used * _FRAME_BYTES
     with open(res.spool, "rb", buffering=0) as src:
@@ -238,10 +236,14 @@ def _copy_some(src_fd: int, dst_fd: int, count: int) -> int:
         if err.errno not in (errno.EXDEV, errno.ENOSYS, errno.EOPNOTSUPP, errno.EINVAL):
             raise
     chunk = os.read(src_fd, min(count, 1 << 24))
-    view = memoryview(chunk)
-    while view:
-        view = view[os.write(dst_fd, view):]
+    _write_all(dst_fd, memoryview(chunk))
     return len(chunk)
+
+
+def _write_all(fd: int, view: memoryview) -> None:
+    """Write every byte of ``view`` to ``fd`` (``os.write`` may write fewer at a time)."""
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def _frames_per_episode(cfg: CollectConfig) -> int:
