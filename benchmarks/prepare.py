@@ -41,7 +41,7 @@ import numpy as np
 
 from kitti_affordance.core.resources import kitti_sample_root
 from kitti_affordance.kitti.layout import plan_splits
-from kitti_affordance.ranging.prepare import PrepareConfig
+from kitti_affordance.ranging.prepare import PrepareConfig, augmented_frames
 
 SAMPLE = kitti_sample_root() / "training"
 REPO = Path(__file__).resolve().parents[1]
@@ -81,19 +81,16 @@ def _floor_one(files: tuple[Path, ...]) -> int:
 
 
 def floor_tasks(split_dir: Path) -> list[tuple[Path, ...]]:
-    """Per frame, the files prepare reads: ``image_2``, ``image_3`` where the frame is in a
-    training split (``PrepareConfig.train_splits``, with ``use_image_3``) and the file exists,
-    and ``velodyne``; splits from :func:`plan_splits`, as prepare plans them."""
+    """Per frame, the files prepare reads: ``image_2``, ``image_3`` where prepare augments the
+    frame (:func:`augmented_frames` of its split plan, with ``use_image_3``) and the file exists,
+    and ``velodyne``."""
     cfg = PrepareConfig()
     plan = plan_splits(split_dir)
-    augmented: dict[tuple[Path, str], bool] = {}
-    for name, ids in plan.ids.items():
-        for f in ids:
-            key = (plan.folders[name], f)
-            augmented[key] = augmented.get(key, False) or (name in cfg.train_splits and cfg.use_image_3)
+    folder_of = plan.folder_of()
     tasks = []
-    for (folder, f), aug in sorted(augmented.items()):
-        cand = [folder / "image_2" / f"{f}.png"] + ([folder / "image_3" / f"{f}.png"] if aug else [])
+    for f, aug in sorted(augmented_frames(plan.ids, cfg).items()):
+        folder = folder_of[f]
+        cand = [folder / "image_2" / f"{f}.png"] + ([folder / "image_3" / f"{f}.png"] if aug and cfg.use_image_3 else [])
         tasks.append(tuple(p for p in cand + [folder / "velodyne" / f"{f}.bin"] if p.is_file()))
     return tasks
 

@@ -385,6 +385,15 @@ def _run_frames(tasks: list, workers: int, init_args: tuple):
             yield _work(task)
 
 
+def augmented_frames(sets: dict[str, list[str]], cfg: PrepareConfig) -> dict[str, bool]:
+    """Frame id → whether it is augmented (image_3, mirror): it is in one of ``cfg.train_splits``."""
+    augment_of: dict[str, bool] = {}
+    for name, members in sets.items():
+        for f in members:
+            augment_of[f] = augment_of.get(f, False) or name in cfg.train_splits
+    return augment_of
+
+
 def prepare_kitti(root: str | Path, out: str | Path, split: str | None = None, workers: int = 1,
                   cfg: PrepareConfig | None = None, split_files: dict[str, Path] | None = None,
                   progress: bool = True, allow_overlap: bool = False) -> dict[str, Any]:
@@ -404,10 +413,7 @@ def prepare_kitti(root: str | Path, out: str | Path, split: str | None = None, w
     out.mkdir(parents=True, exist_ok=True)
     sets = plan.ids
     folder_of = {f: KittiFolder(d, folder.lidar_height) for f, d in plan.folder_of().items()}
-    augment_of = {}
-    for name, members in sets.items():
-        for f in members:
-            augment_of[f] = augment_of.get(f, False) or name in cfg.train_splits
+    augment_of = augmented_frames(sets, cfg)
     todo_ids = sorted(augment_of)
 
     slots, fds = _start_or_resume(out, split_dir, sets, augment_of, folder_of, cfg)
