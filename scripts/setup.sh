@@ -22,6 +22,8 @@ if [ -z "$PY" ]; then
   done
 fi
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
+# No pip cache: the CUDA build of torch alone is ~3 GB of wheels that a cache would keep twice on disk.
+export PIP_NO_CACHE_DIR=1
 .venv/bin/python -m pip install -q --upgrade pip "setuptools>=77" wheel
 if ! .venv/bin/python -c "import kitti_affordance, torch, open3d, cv2, pytest, hypothesis, nbclient" >/dev/null 2>&1 \
    || [ pyproject.toml -nt .venv/.installed ]; then
