@@ -46,13 +46,13 @@ from kitti_affordance.kitti.lidar import (
     read_velodyne_if_any,
     warm_up_kernels,
 )
+from kitti_affordance.ranging import area_resize
 from kitti_affordance.ranging.targets import (
     closest_per_zone,
-    range_targets,
+    positions_in_views,
     reference_points_rect,
-    sample_positions,
     vehicle_mask,
-    vehicle_positions_host,
+    zone_targets,
 )
 
 log = logging.getLogger(__name__)
@@ -84,8 +84,9 @@ class PrepareConfig:
 
 # ----------------------------------------------------------------------------- net inputs
 def near_input(rgb: np.ndarray) -> np.ndarray:
-    """Near-range net input: the whole image resized to 497×150 (area interpolation), uint8 RGB."""
-    return cv2.resize(rgb, (INPUT_W, INPUT_H), interpolation=cv2.INTER_AREA)
+    """Near-range net input: the whole image resized to 497×150 (area interpolation: OpenCV's
+    ``INTER_AREA`` weights, :mod:`~kitti_affordance.ranging.area_resize`), uint8 RGB."""
+    return area_resize.resize_area(rgb, (INPUT_W, INPUT_H))
 
 
 def far_input(rgb: np.ndarray) -> np.ndarray:
@@ -147,26 +148,40 @@ def process_frame(folder: KittiFolder, frame_id: str, augment: bool, cfg: Prepar
     if augment and cfg.use_image_3 and frame.has_image_3:
         cams.append((3, frame.image_3))
     counts, plane, inliers, source, notes = _lidar_of(frame, objects, cfg)
-    xy = vehicle_positions_host(objects, calib)
+    ref = reference_points_rect(objects, calib)  # every object's, rect frame
+    xy = calib.rect_to_host(ref)[:, :2]
     rows = frame_target_rows(frame_id, objects, xy, counts, cfg)
-    ref_veh = reference_points_rect([o for o, v in zip(objects, vehicle_mask(objects, cfg.classes)) if v], calib)
-
-    samples: dict[str, dict[str, np.ndarray]] = {}
-    for rname in RANGES:
-        images = np.stack([INPUT_FUNCS[rname](img) for _, img in cams])
-        meta = []  # (image row within frame, camera, mirror, targets…, present…)
-        for ci, (cam, img) in enumerate(cams):
-            for mirror in ((0, 1) if augment and cfg.mirror else (0,)):
-                # the target as this sample's image shows it (camera 3's baseline, the flip's axis)
-                axis = mirror_axis(rname, img.shape[1]) if mirror else None
-                pos = sample_positions(ref_veh, calib, cam, axis)
-                vals, present = range_targets(pos, rname)
-                if augment and not cfg.negatives and not present.any():
-                    continue
-                meta.append([ci, cam, mirror, *vals.tolist(), *present.tolist()])
-        samples[rname] = {"images": images, "meta": np.array(meta, dtype=np.float64).reshape(-1, 12)}
+    metas = sample_meta(ref[vehicle_mask(objects, cfg.classes)], calib, [(cam, img.shape[1]) for cam, img in cams],
+                        augment, cfg)
+    samples = {rname: {"images": np.stack([INPUT_FUNCS[rname](img) for _, img in cams]), "meta": metas[rname]}
+               for rname in RANGES}
     return {"rows": rows, "plane": [frame_id, *plane.tolist(), int(inliers), source], "samples": samples,
             "cameras": [c for c, _ in cams], "notes": notes}
+
+
+def sample_meta(ref_veh: np.ndarray, calib, cams: list[tuple[int, int]], augment: bool,
+                cfg: PrepareConfig) -> dict[str, np.ndarray]:
+    """Per range, the sample rows of one frame: n×12 ``(image row within the frame, camera,
+    mirror, x_l, y_l, x_c, y_c, x_r, y_r, present_l, present_c, present_r)``, one per camera of
+    ``cams`` (``(camera, image width)``) and, when ``augment`` and ``cfg.mirror``, its flip too;
+    targets as each sample's image shows the vehicles ``ref_veh`` (K×3, rect frame: camera 3's
+    baseline, the flip's axis; :func:`~kitti_affordance.ranging.targets.positions_in_views`).
+    Without ``cfg.negatives``, augmented samples with no vehicle in range are left out."""
+    specs = [(rname, ci, cam, mirror, mirror_axis(rname, width) if mirror else None)
+             for rname in RANGES for ci, (cam, width) in enumerate(cams)
+             for mirror in ((0, 1) if augment and cfg.mirror else (0,))]
+    seen: dict[tuple[int, float | None], np.ndarray] = {}
+    for cam in dict.fromkeys(cam for _, _, cam, _, _ in specs):
+        axes = list(dict.fromkeys(axis for _, _, c, _, axis in specs if c == cam))
+        seen.update(zip(((cam, a) for a in axes), positions_in_views(ref_veh, calib, cam, axes)))
+    vals, present = zone_targets(np.stack([seen[(cam, axis)] for _, _, cam, _, axis in specs]),
+                                 [RANGES[rname] for rname, *_ in specs])
+    meta: dict[str, list] = {rname: [] for rname in RANGES}
+    for (rname, ci, cam, mirror, _), v, p in zip(specs, vals, present):
+        if augment and not cfg.negatives and not p.any():
+            continue
+        meta[rname].append([ci, cam, mirror, *v.tolist(), *p.tolist()])
+    return {r: np.array(m, dtype=np.float64).reshape(-1, 12) for r, m in meta.items()}
 
 
 def _lidar_of(frame: KittiFrame, objects: list, cfg: PrepareConfig
@@ -377,6 +392,7 @@ def _run_frames(tasks: list, workers: int, init_args: tuple):
     """Journal lines of ``tasks`` as they finish, in ``workers`` forked processes (or here)."""
     if workers > 1 and len(tasks) > 1:
         warm_up_kernels()  # compiled (or loaded from numba's cache) once, before the fork
+        area_resize.warm_up()
         with mp.get_context("fork").Pool(workers, **worker_initializer(_init_worker, init_args)) as pool:
             yield from pool.imap_unordered(_work, tasks, chunksize=4)
     else:

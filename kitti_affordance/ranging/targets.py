@@ -64,20 +64,60 @@ def sample_positions(ref_rect: np.ndarray, calib: Calibration, camera: int = 2,
     point (cx ≈ 609.6) adds ≈ (1241 − 2·cx)/fx · depth ≈ 0.03·y. Because every sample's target
     is in camera 2's geometry, a net's estimate on a camera-2 image is a host-frame position
     through that frame's calibration (``rect_to_host``), with nothing left to undo."""
+    return positions_in_views(ref_rect, calib, camera, [mirror_axis_u])[0]
+
+
+def positions_in_views(ref_rect: np.ndarray, calib: Calibration, camera: int,
+                       mirror_axes_u: Sequence[float | None]) -> np.ndarray:
+    """:func:`sample_positions` of the K×3 rect points for camera ``camera`` and several flips
+    at once (``None``: unflipped) → A×K×2 host ``(x, y)`` (m), one row per axis.
+
+    Per point: ``u = P_c[0]·h / P_c[2]·h`` (``h = [x, y, z, 1]``), flipped ``u' = 2·axis − u``;
+    camera 2's ``x`` at that column and the same ``(y, z)`` solves
+    ``P_2[0]·[x, y, z, 1] = u'·P_2[2]·[x, y, z, 1]``."""
     ref = np.asarray(ref_rect, dtype=np.float64).reshape(-1, 3)
-    if camera == 2 and mirror_axis_u is None:
-        return calib.rect_to_host(ref)[:, :2]
-    pc, p2 = calib.P(camera), calib.P(2)
-    h = np.c_[ref, np.ones(len(ref))]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = (h @ pc[0]) / (h @ pc[2])
-        if mirror_axis_u is not None:
-            u = 2.0 * mirror_axis_u - u
-        # camera 2 at the same (y, z): p2[0]·[x, y, z, 1] = u · p2[2]·[x, y, z, 1], solved for x
+    n_views = len(mirror_axes_u)
+    x = np.broadcast_to(ref[:, 0], (n_views, len(ref))).copy()  # A×K rect x of camera 2
+    solve = [i for i, a in enumerate(mirror_axes_u) if a is not None or camera != 2]
+    if solve and len(ref):
+        pc, p2 = calib.P(camera), calib.P(2)
+        h = np.c_[ref, np.ones(len(ref))]
         rest = h[:, 1:]
-        x = (u * (rest @ p2[2, 1:]) - rest @ p2[0, 1:]) / (p2[0, 0] - u * p2[2, 0])
-    x = np.where(np.isfinite(x), x, ref[:, 0])  # a point at the camera plane: left as it is
-    return calib.rect_to_host(np.c_[x, ref[:, 1:]])[:, :2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = (h @ pc[0]) / (h @ pc[2])
+            axes = np.array([np.nan if mirror_axes_u[i] is None else mirror_axes_u[i] for i in solve])[:, None]
+            u = np.where(np.isnan(axes), u[None, :], 2.0 * axes - u[None, :])
+            xs = (u * (rest @ p2[2, 1:]) - rest @ p2[0, 1:]) / (p2[0, 0] - u * p2[2, 0])
+        x[solve] = np.where(np.isfinite(xs), xs, ref[None, :, 0])  # a point at the camera plane: as it is
+    pts = np.concatenate([x.reshape(-1, 1), np.tile(ref[:, 1:], (n_views, 1))], axis=1)
+    return calib.rect_to_host(pts)[:, :2].reshape(n_views, len(ref), 2)
+
+
+def zone_targets(xy_host: np.ndarray, ranges: Sequence[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """Targets of S samples at once: ``xy_host`` S×K×2 (the vehicles' positions as each sample
+    shows them), ``ranges`` one ``(lo, hi)`` per sample → ``(S×6 float32 x_l, y_l, x_c, y_c,
+    x_r, y_r; S×3 uint8 presence)``: per zone the smallest-``y`` vehicle with
+    ``lo ≤ y ≤ hi`` (the first of equals), absent → ``x = X_REF``, ``y = hi``."""
+    vals = np.zeros((len(ranges), 6), dtype=np.float32)
+    present = np.zeros((len(ranges), 3), dtype=np.uint8)
+    if not len(ranges):
+        return vals, present
+    xy = np.asarray(xy_host, dtype=np.float64).reshape(len(ranges), -1, 2)
+    if xy.shape[1] == 0:  # no vehicle: one that is in no zone
+        xy = np.full((len(ranges), 1, 2), np.nan)
+    lo, hi = (np.array(v, dtype=np.float64)[:, None] for v in zip(*ranges))
+    x, y = xy[..., 0], xy[..., 1]
+    inside = (y >= lo) & (y <= hi)
+    zones = zone_of(x)
+    rows = np.arange(len(ranges))
+    for zi, name in enumerate(ZONES):
+        member = inside & (zones == zi)
+        has = member.any(axis=1)
+        j = np.argmin(np.where(member, y, np.inf), axis=1)
+        vals[:, 2 * zi] = np.where(has, x[rows, j], X_REF[name])
+        vals[:, 2 * zi + 1] = np.where(has, y[rows, j], hi[:, 0])
+        present[:, zi] = has
+    return vals, present
 
 
 @dataclass(frozen=True)
@@ -113,15 +153,5 @@ def range_targets(xy_host: np.ndarray, range_name: str) -> tuple[np.ndarray, np.
 
     ``xy_host`` holds the vehicles' positions only. Absent → ``y = range max``, ``x = X_REF``.
     """
-    lo, hi = RANGES[range_name]
-    idx = closest_per_zone(xy_host, (lo, hi))
-    vals = np.zeros(6, dtype=np.float32)
-    present = np.zeros(3, dtype=np.uint8)
-    for zi, name in enumerate(ZONES):
-        i = idx[name]
-        if i is None:
-            vals[2 * zi], vals[2 * zi + 1] = X_REF[name], hi
-        else:
-            vals[2 * zi], vals[2 * zi + 1] = xy_host[i]
-            present[zi] = 1
-    return vals, present
+    vals, present = zone_targets(np.asarray(xy_host, dtype=np.float64).reshape(1, -1, 2), [RANGES[range_name]])
+    return vals[0], present[0]

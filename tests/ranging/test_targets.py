@@ -103,3 +103,37 @@ def test_augmented_targets_project_where_the_sample_shows_the_car(kitti_sample):
     # the old labels miss: image_3 kept camera 2's x (12 px off), the flip was x → -x (18 px off here)
     assert abs(_u_p2(calib, plain, z_host) - 670.66) > 10
     assert abs(_u_p2(calib, (-plain[0], plain[1]), z_host) - 558.40) > 15
+
+
+def test_zone_targets_of_several_samples_at_once():
+    from kitti_affordance.ranging.targets import zone_targets
+
+    # sample 0 (near, 2–25 m): left (-5, 4) and (-4, 4): equal y → the first; right (3, 30) out of range
+    # sample 1 (far, 15–55 m): the same cars seen 20 m further: left y = 24 (first of equals), right y = 50
+    # sample 2 (near) sees no vehicle at all in its zones: x = 20 is outside every zone
+    xy = np.array([[[-5.0, 4.0], [-4.0, 4.0], [3.0, 30.0]],
+                   [[-5.0, 24.0], [-4.0, 24.0], [3.0, 50.0]],
+                   [[20.0, 5.0], [20.0, 6.0], [-20.0, 7.0]]])
+    vals, present = zone_targets(xy, [(2.0, 25.0), (15.0, 55.0), (2.0, 25.0)])
+    np.testing.assert_allclose(vals, [[-5.0, 4.0, 0.0, 25.0, 6.8, 25.0],
+                                      [-5.0, 24.0, 0.0, 55.0, 3.0, 50.0],
+                                      [-6.8, 25.0, 0.0, 25.0, 6.8, 25.0]], atol=1e-6)
+    assert present.tolist() == [[1, 0, 0], [1, 0, 1], [0, 0, 0]]
+    # no vehicle in the frame: every zone absent
+    vals, present = zone_targets(np.zeros((2, 0, 2)), [(2.0, 25.0), (15.0, 55.0)])
+    np.testing.assert_allclose(vals[1], [-6.8, 55.0, 0.0, 55.0, 6.8, 55.0])
+    assert present.sum() == 0
+
+
+def test_positions_in_views_are_the_single_views(kitti_sample):
+    from kitti_affordance.kitti.labels import read_labels
+    from kitti_affordance.ranging.targets import positions_in_views, reference_points_rect, sample_positions
+
+    calib = Calibration.from_file(kitti_sample / "training" / "calib" / "000002.txt")
+    ref = reference_points_rect(read_labels(kitti_sample / "training" / "label_2" / "000002.txt"), calib)
+    for camera in (2, 3):
+        axes = [None, 620.5, 620.0]
+        many = positions_in_views(ref, calib, camera, axes)
+        assert many.shape == (3, len(ref), 2)
+        for a, one in zip(axes, many):
+            np.testing.assert_allclose(one, sample_positions(ref, calib, camera, a), atol=1e-9)
