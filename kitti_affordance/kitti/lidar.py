@@ -6,6 +6,7 @@ little-endian, 16 bytes a point.
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 
@@ -70,18 +71,29 @@ def write_velodyne(path: str | Path, pts: np.ndarray) -> None:
 
 
 def points_in_box_mask(pts_rect: np.ndarray, obj: Object3D) -> np.ndarray:
-    """Boolean mask of the N×3 rect-frame points (m) inside ``obj``'s 3D box.
+    """Boolean mask of the N×3 rect-frame points (m) inside ``obj``'s 3D box (see
+    :func:`points_in_boxes`)."""
+    return points_in_boxes(pts_rect, np.array([[obj.h, obj.w, obj.l, obj.x, obj.y, obj.z, obj.ry]]))[:, 0]
 
-    The box spans ±l/2 along its heading, ±w/2 across it, and from its bottom (label ``y``)
-    up ``h`` (camera y points down, so ``y - h ≤ y_pt ≤ y``).
+
+def points_in_boxes(pts_rect: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """N×B booleans: which of the N×3 rect-frame points (m) lie inside each of the B×7 boxes
+    ``(h, w, l, x, y, z, ry)`` (bottom centre, rect frame).
+
+    A box spans ±l/2 along its heading, ±w/2 across it, and from its bottom (label ``y``)
+    up ``h`` (camera y points down, so ``y - h ≤ y_pt ≤ y``)::
+
+        object frame (top view, camera y into the page):   ox = c·dx − s·dz,  oz = s·dx + c·dz
+        (dx, dz) = point − box centre, c = cos ry, s = sin ry  (the inverse of R_y(ry))
     """
-    rel = np.asarray(pts_rect, dtype=np.float64)[:, :3] - obj.location
-    c, s = np.cos(obj.ry), np.sin(obj.ry)
-    # inverse of R_y(ry): object-frame x = c·dx − s·dz, z = s·dx + c·dz
-    ox = c * rel[:, 0] - s * rel[:, 2]
-    oz = s * rel[:, 0] + c * rel[:, 2]
-    return ((np.abs(ox) <= obj.l / 2) & (np.abs(oz) <= obj.w / 2)
-            & (rel[:, 1] <= 0.0) & (rel[:, 1] >= -obj.h))
+    pts = np.asarray(pts_rect, dtype=np.float64).reshape(-1, 3)
+    b = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
+    rel = pts[:, None, :] - b[None, :, 3:6]  # N×B×3
+    c, s = np.cos(b[:, 6]), np.sin(b[:, 6])
+    ox = c * rel[:, :, 0] - s * rel[:, :, 2]
+    oz = s * rel[:, :, 0] + c * rel[:, :, 2]
+    return ((np.abs(ox) <= b[:, 2] / 2) & (np.abs(oz) <= b[:, 1] / 2)
+            & (rel[:, :, 1] <= 0.0) & (rel[:, :, 1] >= -b[:, 0]))
 
 
 @njit(cache=True)
@@ -99,9 +111,9 @@ def _inside_bounds(p, lo, hi):
 def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: Calibration) -> np.ndarray:
     """Number of LiDAR points inside each object's 3D box (one int per object; 0 for DontCare).
 
-    Each box is first bounded in the LiDAR frame (its corners' axis-aligned bounds); one
-    compiled pass over the scan keeps the points inside the union of those bounds (a few
-    thousand of ~120k), and the per-box bounds and the exact test run on those only.
+    One compiled pass over the scan keeps the points inside the axis-aligned bounds (LiDAR
+    frame) of all the boxes' corners (a few thousand of ~120k); the exact test
+    (:func:`points_in_boxes`) runs on those only, every box at once.
     """
     counts = np.zeros(len(objects), dtype=np.int64)
     keep = [i for i, o in enumerate(objects) if not o.is_dontcare]
@@ -109,15 +121,10 @@ def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: 
         return counts
     boxes = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in (objects[i] for i in keep)])
     corners_velo = calib.rect_to_velo(box_corners_rect(boxes).reshape(-1, 3)).reshape(-1, 8, 3)
-    lo = corners_velo.min(axis=1).astype(np.float32)
-    hi = corners_velo.max(axis=1).astype(np.float32)
     p = np.ascontiguousarray(pts_velo, dtype=np.float32)
-    q = p[_inside_bounds(p, lo.min(axis=0), hi.max(axis=0)), :3]
-    inside_any = ((q[:, None, :] >= lo[None]) & (q[:, None, :] <= hi[None])).all(axis=2)  # M×boxes
-    for k, i in enumerate(keep):  # one vectorised test per box, on its candidates only
-        cand = q[inside_any[:, k]]
-        if len(cand):
-            counts[i] = int(points_in_box_mask(calib.velo_to_rect(cand), objects[i]).sum())
+    q = p[_inside_bounds(p, corners_velo.min(axis=(0, 1)).astype(np.float32),
+                         corners_velo.max(axis=(0, 1)).astype(np.float32)), :3]
+    counts[keep] = points_in_boxes(calib.velo_to_rect(q), boxes).sum(axis=0)
     return counts
 
 
@@ -214,6 +221,15 @@ def _refit_plane(pts: np.ndarray, abcd: np.ndarray, threshold: float, rounds: in
     return abcd
 
 
+@functools.lru_cache(maxsize=4096)
+def _triples(seed: int, n: int, iterations: int) -> np.ndarray:
+    """RANSAC's point triples: ``iterations``×3 indices below ``n`` from ``default_rng(seed)``
+    (kept per ``(seed, n, iterations)``: creating the generator costs more than the draw)."""
+    out = np.random.default_rng(seed).integers(0, n, size=(iterations, 3))
+    out.setflags(write=False)
+    return out
+
+
 def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: float = 40.0,
                      half_width_m: float = 15.0, max_height_m: float = -1.0,
                      distance_threshold_m: float = 0.15, iterations: int = 100,
@@ -239,7 +255,7 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
         return np.full(4, np.nan), 0
     stride = max(1, int(np.ceil(len(pts_rect) / max_points)))
     sub = np.ascontiguousarray(pts_rect[::stride])
-    triples = np.random.default_rng(seed).integers(0, len(sub), size=(max(int(iterations), 1), 3))
+    triples = _triples(seed, len(sub), max(int(iterations), 1))
     abcd = _ransac_plane(sub, triples, float(distance_threshold_m))
     refit_pts = np.ascontiguousarray(pts_rect[:: max(1, stride // 4)])  # up to 4× the RANSAC points
     abcd = _refit_plane(refit_pts, abcd, float(distance_threshold_m), 5)

@@ -79,3 +79,20 @@ def test_ground_plane_of_a_synthetic_tilted_plane():
     rect = calib.velo_to_rect(pts[:, :3])
     np.testing.assert_allclose(rect @ abcd[:3] + abcd[3], 0.0, atol=1e-6)
     assert n == 4000
+
+
+def test_points_in_two_boxes_by_hand():
+    from kitti_affordance.kitti.lidar import points_in_boxes
+
+    # box A: h 1.5, w 2, l 4 at (0, 1.6, 10), ry 0 (length along x): x ∈ [−2, 2], y ∈ [0.1, 1.6], z ∈ [9, 11]
+    # box B: the same turned by ry = π/2 (length along z) at (5, 1.6, 20): x ∈ [4, 6], z ∈ [18, 22]
+    boxes = np.array([[1.5, 2.0, 4.0, 0.0, 1.6, 10.0, 0.0], [1.5, 2.0, 4.0, 5.0, 1.6, 20.0, np.pi / 2]])
+    pts = np.array([[1.9, 1.0, 10.9],    # in A (near its corner)
+                    [2.1, 1.0, 10.0],    # just past A's end
+                    [0.0, 0.0, 10.0],    # above A's top (y < 1.6 − 1.5)
+                    [5.9, 1.5, 21.9],    # in B (near its corner)
+                    [6.5, 1.5, 20.0],    # past B's side (w/2 = 1 across x)
+                    [5.0, 1.5, 21.5]])   # in B, which would be outside B unturned (z ∈ [19, 21])
+    inside = points_in_boxes(pts, boxes)
+    assert inside.tolist() == [[True, False], [False, False], [False, False],
+                               [False, True], [False, False], [False, True]]
