@@ -347,7 +347,7 @@ def _work(task: tuple[str, bool, list[tuple[str, str]]]) -> str:
             raise RuntimeError(f"frame {frame_id}: {len(images)} images, {slots.n_images[frame_id]} planned")
         header_len = len(_npy_header(slots.rows[(rname, sname)]))
         offset = header_len + slots.first_row[(rname, sname)][frame_id] * _IMG_BYTES
-        os.pwrite(_W["fds"][(rname, sname)], np.ascontiguousarray(images).tobytes(), offset)
+        os.pwrite(_W["fds"][(rname, sname)], np.ascontiguousarray(images), offset)  # the array's own buffer
     small = {k: v for k, v in res.items() if k != "samples"}
     small["meta"] = {r: res["samples"][r]["meta"].tolist() for r in RANGES}
     return json.dumps({"frame_id": frame_id, "res": small}) + "\n"
