@@ -200,6 +200,8 @@ def main() -> None:
             for r in range(args.repeats):
                 f_fps = floor(tasks, args.workers)
                 res = run_prepare(tree, root, tmp / f"out_{name}_{r}", args.workers)
+                # gone before the next run: a kept 5 GB output would push the inputs out of the page cache
+                shutil.rmtree(tmp / f"out_{name}_{r}")
                 p_fps = n / res["seconds"]
                 if best is None or f_fps / p_fps < best[0]:
                     best = (f_fps / p_fps, f_fps, p_fps, res)

@@ -15,10 +15,10 @@ def read_image(path: str | Path) -> np.ndarray:
     """Read an image file → H×W×3 uint8 RGB; unreadable or truncated files are :class:`BadInput`."""
     path = Path(path)
     raw = np.frombuffer(read_input_bytes(path, "image file"), dtype=np.uint8)
-    bgr = cv2.imdecode(raw, cv2.IMREAD_COLOR) if raw.size else None
-    if bgr is None:
+    rgb = cv2.imdecode(raw, cv2.IMREAD_COLOR_RGB) if raw.size else None  # decoded as RGB: no BGR copy
+    if rgb is None:
         raise BadInput(path, "cannot decode image (corrupt or not an image)")
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    return rgb
 
 
 def encode_png(rgb: np.ndarray) -> bytes:
