@@ -185,6 +185,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         root = args.root or build_copies(tmp / "kitti", args.frames, args.image_3)
+        os.sync()  # the copies' dirty pages written now, not by the flusher beside the first run timed
         split_dir = root / "training" if (root / "training").is_dir() else root
         tasks = floor_tasks(split_dir)
         n = len(tasks)
