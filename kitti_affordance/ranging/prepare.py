@@ -38,6 +38,7 @@ from kitti_affordance.core.workers import worker_initializer
 from kitti_affordance.core.zones import FRAME_RANGE, RANGES, ZONES
 from kitti_affordance.kitti.calib import KITTI_LIDAR_HEIGHT_M
 from kitti_affordance.kitti.frames import KittiFolder, KittiFrame
+from kitti_affordance.kitti.images import read_image
 from kitti_affordance.kitti.layout import SplitPlan, plan_splits
 from kitti_affordance.kitti.lidar import (
     calibration_ground_plane,
@@ -144,19 +145,31 @@ def process_frame(folder: KittiFolder, frame_id: str, augment: bool, cfg: Prepar
     frame = folder.frame(frame_id)
     calib = frame.calib
     objects = frame.labels
-    cams = [(2, frame.image_2)]
-    if augment and cfg.use_image_3 and frame.has_image_3:
-        cams.append((3, frame.image_3))
+    cams = [2] + ([3] if augment and cfg.use_image_3 and frame.has_image_3 else [])
+    inputs, widths = _net_inputs(frame, cams)
     counts, plane, inliers, source, notes = _lidar_of(frame, objects, cfg)
     ref = reference_points_rect(objects, calib)  # every object's, rect frame
     xy = calib.rect_to_host(ref)[:, :2]
     rows = frame_target_rows(frame_id, objects, xy, counts, cfg)
-    metas = sample_meta(ref[vehicle_mask(objects, cfg.classes)], calib, [(cam, img.shape[1]) for cam, img in cams],
-                        augment, cfg)
-    samples = {rname: {"images": np.stack([INPUT_FUNCS[rname](img) for _, img in cams]), "meta": metas[rname]}
-               for rname in RANGES}
+    metas = sample_meta(ref[vehicle_mask(objects, cfg.classes)], calib, list(zip(cams, widths)), augment, cfg)
+    samples = {rname: {"images": inputs[rname], "meta": metas[rname]} for rname in RANGES}
     return {"rows": rows, "plane": [frame_id, *plane.tolist(), int(inliers), source], "samples": samples,
-            "cameras": [c for c, _ in cams], "notes": notes}
+            "cameras": cams, "notes": notes}
+
+
+def _net_inputs(frame: KittiFrame, cams: list[int]) -> tuple[dict[str, np.ndarray], list[int]]:
+    """Per range, the net inputs of the frame's ``cams`` (n×150×497×3 uint8, camera order), and
+    each image's width. Each image is cut into its inputs as soon as it is decoded, while it is
+    still in the CPU's cache (not after the next image and the scan have pushed it out), and not
+    kept on the frame."""
+    per_range: dict[str, list[np.ndarray]] = {rname: [] for rname in RANGES}
+    widths = []
+    for cam in cams:
+        img = read_image(frame.paths.image_2 if cam == 2 else frame.paths.image_3)
+        widths.append(img.shape[1])
+        for rname in RANGES:
+            per_range[rname].append(INPUT_FUNCS[rname](img))
+    return {rname: np.stack(v) for rname, v in per_range.items()}, widths
 
 
 def sample_meta(ref_veh: np.ndarray, calib, cams: list[tuple[int, int]], augment: bool,
