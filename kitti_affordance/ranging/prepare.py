@@ -36,7 +36,7 @@ from kitti_affordance.core.fileio import atomic_path, write_bytes, write_csv, wr
 from kitti_affordance.core.progress import progress_bar
 from kitti_affordance.core.workers import worker_initializer
 from kitti_affordance.core.zones import FRAME_RANGE, RANGES, ZONES
-from kitti_affordance.kitti.calib import KITTI_LIDAR_HEIGHT_M
+from kitti_affordance.kitti.calib import KITTI_LIDAR_HEIGHT_M, Calibration
 from kitti_affordance.kitti.frames import KittiFolder, KittiFrame
 from kitti_affordance.kitti.images import read_image
 from kitti_affordance.kitti.layout import SplitPlan, plan_splits
@@ -172,7 +172,7 @@ def _net_inputs(frame: KittiFrame, cams: list[int]) -> tuple[dict[str, np.ndarra
     return {rname: np.stack(v) for rname, v in per_range.items()}, widths
 
 
-def sample_meta(ref_veh: np.ndarray, calib, cams: list[tuple[int, int]], augment: bool,
+def sample_meta(ref_veh: np.ndarray, calib: Calibration, cams: list[tuple[int, int]], augment: bool,
                 cfg: PrepareConfig) -> dict[str, np.ndarray]:
     """Per range, the sample rows of one frame: n×12 ``(image row within the frame, camera,
     mirror, x_l, y_l, x_c, y_c, x_r, y_r, present_l, present_c, present_r)``, one per camera of
