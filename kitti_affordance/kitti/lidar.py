@@ -267,10 +267,14 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
 
 def warm_up_kernels() -> None:
     """Compile (or load from numba's cache) this module's loops on a toy scan, e.g. once in a
-    parent before it forks workers, so that they do not each compile them."""
-    pts = np.zeros((4, 4), np.float32)
-    rect = _ground_candidates_rect(pts, np.eye(4), np.float32(1.0), np.float32(1.0), np.float32(1.0))
-    plane = _ransac_plane(np.eye(3), np.array([[0, 1, 2]]), 0.1)
+    parent before it forks workers, so that they do not each compile them. numba compiles one
+    specialisation per argument type, read-only arrays included, so the toy scan is warmed both
+    writable and read-only (as :func:`read_velodyne` returns it) and RANSAC with the read-only
+    triples of :func:`_triples`."""
+    writable = np.zeros((4, 4), np.float32)
+    for pts in (writable, np.frombuffer(writable.tobytes(), np.float32).reshape(4, 4)):
+        rect = _ground_candidates_rect(pts, np.eye(4), np.float32(1.0), np.float32(1.0), np.float32(1.0))
+        _inside_bounds(pts, np.zeros(3, np.float32), np.ones(3, np.float32))
+    plane = _ransac_plane(np.eye(3), _triples(0, 3, 1), 0.1)
     _scatter(np.eye(3), np.ones(3, np.bool_))
     _within(rect, plane, 0.1)
-    _inside_bounds(pts, np.zeros(3, np.float32), np.ones(3, np.float32))

@@ -96,3 +96,23 @@ def test_points_in_two_boxes_by_hand():
     inside = points_in_boxes(pts, boxes)
     assert inside.tolist() == [[True, False], [False, False], [False, False],
                                [False, True], [False, False], [False, True]]
+
+
+def test_warm_up_leaves_nothing_to_compile_for_a_real_frame():
+    """Pool workers fork after ``warm_up_kernels``: a frame of prepare must not need a kernel
+    specialisation it did not warm (a read-only scan from ``read_velodyne``, RANSAC's read-only
+    triples), or every worker loads or compiles it again."""
+    from kitti_affordance.kitti import lidar
+    from kitti_affordance.kitti.frames import KittiFolder
+    from kitti_affordance.ranging import area_resize
+    from kitti_affordance.ranging.prepare import PrepareConfig, process_frame
+
+    kernels = [lidar._ground_candidates_rect, lidar._ransac_plane, lidar._scatter, lidar._within,
+               lidar._inside_bounds, area_resize._resize_area]
+    lidar.warm_up_kernels()
+    area_resize.warm_up()
+    before = [len(k.signatures) for k in kernels]
+    folder = KittiFolder.find(SAMPLE.parent)
+    for f in folder.frame_ids():
+        process_frame(folder, f, True, PrepareConfig())
+    assert [len(k.signatures) for k in kernels] == before
