@@ -14,7 +14,9 @@ workers=…)`` (imports excluded, as in the floor); ``--old-rev`` runs the same 
 git revision's package (``git archive`` into a temporary folder). The floor (``cv2.imread`` of every image prepare reads —
 ``image_2`` of every frame, ``image_3`` of the frames of a training split, from prepare's own
 split plan —, ``np.fromfile`` of every ``.bin``, the same forked workers, warm page cache) is
-measured before each prepare.
+measured before each prepare. Before any timing, each tree prepares a 4-frame folder once,
+untimed: numba compiles its kernels into the tree's ``__pycache__`` (an unpacked ``--old-rev``
+has none), so no tree is timed compiling.
 
 Memory: while a prepare runs, every 20 ms the benchmark reads ``RssAnon`` (anonymous resident
 memory: heap, numpy arrays; not the file-backed pages of memory-mapped outputs or the page
@@ -194,6 +196,9 @@ def main() -> None:
         if args.old_rev:
             trees = {"old": old_tree(args.old_rev, tmp / "old_tree"), **trees}
         floor(tasks, args.workers)  # warm the page cache
+        warm = build_copies(tmp / "warm", 4, image_3=True)
+        for name, tree in trees.items():  # untimed: each tree's numba cache built, as a user's second run finds it
+            run_prepare(tree, warm, tmp / f"warm_out_{name}", args.workers)
         print(f"frames={n} workers={args.workers}: image_2 {n}, image_3 {n_image_3} (those prepare reads), velodyne "
               f"{sum(p.suffix == '.bin' for t in tasks for p in t)}")
         for name, tree in trees.items():
