@@ -2,8 +2,9 @@
 
 ``cv2.resize(img, (497, 150), interpolation=cv2.INTER_AREA)`` of a 1242×375 KITTI image is a
 non-integer scale (×1/2.499 across, ×1/2.5 down), which OpenCV serves with its generic
-per-pixel table: ≈3.3 ms an image on one core, a third of decoding its PNG (benchmarks/README.md).
-The same weights as two separable passes take ≈1.3 ms::
+per-pixel table: 3.1–3.5 ms an image inside ``prepare_kitti``'s frame loop on this project's
+2-core machine, against 2.1–2.3 ms for the same weights as two separable passes (alternate
+frames of one run; benchmarks/README.md)::
 
     out[v, u, c] = Σ_y wy[v, y] · Σ_x wx[u, x] · src[y, x, c]        (rounded half to even)
 
