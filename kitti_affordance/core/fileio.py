@@ -16,7 +16,7 @@ import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 import pandas as pd
@@ -121,18 +121,26 @@ def check_output_dir(folder: str | Path) -> None:
         raise BadInput(probe, "folder is not writable")
 
 
-def read_input_bytes(path: str | Path, what: str) -> bytes:
-    """The bytes of input file ``path``; a missing file, a folder or an unreadable path is
-    :class:`BadInput` naming it (``what``: e.g. "label file")."""
+@contextlib.contextmanager
+def open_input(path: str | Path, what: str) -> Iterator[BinaryIO]:
+    """Input file ``path`` opened for binary reading; a missing file, a folder or an unreadable
+    path (on opening or reading) is :class:`BadInput` naming it (``what``: e.g. "label file")."""
     path = Path(path)
     try:
-        return path.read_bytes()
+        with open(path, "rb") as f:
+            yield f
     except FileNotFoundError:
         raise BadInput(path, f"{what} not found") from None
     except IsADirectoryError:
         raise BadInput(path, f"expected a {what}, found a folder") from None
     except OSError as err:  # a path under a file, no permission, I/O error
         raise BadInput(path, f"cannot read {what} ({err.strerror})") from None
+
+
+def read_input_bytes(path: str | Path, what: str) -> bytes:
+    """The bytes of input file ``path`` (errors as :func:`open_input`)."""
+    with open_input(path, what) as f:
+        return f.read()
 
 
 def read_input_text(path: str | Path, what: str) -> str:

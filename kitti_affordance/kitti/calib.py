@@ -19,6 +19,7 @@ Equations (homogeneous 4-vectors, ``T_<to>_<from>`` maps points of ``<from>`` in
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import re
 from dataclasses import dataclass, field
@@ -121,6 +122,7 @@ class Calibration:
                 raise BadInput(source, f"{key}: expected {shape[0] * shape[1]} numbers, got {nums.size}", lineno)
             if not np.all(np.isfinite(nums)):
                 raise BadInput(source, f"{key}: values must be finite", lineno)
+            nums.flags.writeable = False  # shared by the frames of one calibration (from_file)
             values[key] = nums.reshape(shape)
         missing = [k for k in _REQUIRED if k not in values]
         if missing:
@@ -132,14 +134,22 @@ class Calibration:
 
     @classmethod
     def from_file(cls, path: str | Path, lidar_height: float = KITTI_LIDAR_HEIGHT_M) -> "Calibration":
-        """Read ``calib/<frame>.txt``; :class:`BadInput` names the file on any problem."""
+        """Read ``calib/<frame>.txt``; :class:`BadInput` names the file on any problem. A text
+        read before (KITTI's frames of one drive share one) is not parsed again: the frame gets
+        the same read-only matrices with its own ``source``."""
         path = Path(path)
         raw = read_input_bytes(path, "calibration file")
         try:
             text = raw.decode("ascii")
         except UnicodeDecodeError:
             raise BadInput(path, "not a text calibration file (non-ASCII bytes)") from None
-        return cls.from_text(text, path, lidar_height)
+        try:
+            parsed = _parsed(text, lidar_height)
+        except BadInput:
+            return cls.from_text(text, path, lidar_height)  # raises the same problem, naming the file
+        frame_calib = dataclasses.replace(parsed, source=path)
+        frame_calib.__dict__.update((name, parsed.__dict__[name]) for name in _CACHED_MATRICES)  # computed once
+        return frame_calib
 
     def to_text(self) -> str:
         """The KITTI calib file text (``%.12e`` numbers, KITTI's key order)."""
@@ -247,3 +257,17 @@ class Calibration:
         dirs = homog @ m_inv.T
         dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
         return centre, dirs
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str, lidar_height: float) -> Calibration:
+    """:meth:`Calibration.from_text` of ``text``, kept per distinct text (no ``source``), with
+    its 4×4 transforms computed (read-only, shared with every frame of that text)."""
+    calib = Calibration.from_text(text, None, lidar_height)
+    for name in _CACHED_MATRICES:
+        getattr(calib, name)
+    return calib
+
+
+#: the 4×4 transforms that a calibration computes once (:func:`_cached_matrix`)
+_CACHED_MATRICES = tuple(name for name, v in vars(Calibration).items() if isinstance(v, functools.cached_property))

@@ -14,26 +14,30 @@ import numpy as np
 from numba import njit
 
 from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.fileio import read_input_bytes, write_bytes
+from kitti_affordance.core.fileio import open_input, write_bytes
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.labels import Object3D, box_corners_rect
+from kitti_affordance.kitti.labels import Object3D
 
 _POINT = np.dtype("<f4")
 
 
 def read_velodyne(path: str | Path) -> np.ndarray:
-    """Read ``velodyne/<frame>.bin`` → N×4 float32 (LiDAR frame, m).
+    """Read ``velodyne/<frame>.bin`` → N×4 float32 (LiDAR frame, m), read straight into the array.
 
     A size that is not a multiple of 16 bytes, or non-finite coordinates, is :class:`BadInput`.
     """
     path = Path(path)
-    raw = read_input_bytes(path, "velodyne file")
-    if len(raw) % 16:
-        raise BadInput(path, f"size {len(raw)} bytes is not a multiple of 16 (truncated scan?)")
-    pts = np.frombuffer(raw, dtype=_POINT).reshape(-1, 4)
-    finite = np.isfinite(pts)  # the whole buffer at once (a strided x, y, z view is ~10× slower)
-    if not finite.all() and not finite[:, :3].all():  # a NaN reflectance alone is kept
-        raise BadInput(path, "scan holds NaN or infinite coordinates")
+    with open_input(path, "velodyne file") as f:
+        size = os.fstat(f.fileno()).st_size
+        if size % 16:
+            raise BadInput(path, f"size {size} bytes is not a multiple of 16 (truncated scan?)")
+        pts = np.empty((size // 16, 4), dtype=_POINT)
+        got = f.readinto(pts) if size else 0
+    if got != size:
+        raise BadInput(path, f"read {got} of {size} bytes (the file changed while read?)")
+    # min and max propagate NaN and meet ±inf: two vectorised reductions instead of a mask
+    if pts.size and not (np.isfinite(pts.min()) and np.isfinite(pts.max())) and not np.isfinite(pts[:, :3]).all():
+        raise BadInput(path, "scan holds NaN or infinite coordinates")  # a NaN reflectance alone is kept
     return pts
 
 
@@ -97,77 +101,133 @@ def points_in_boxes(pts_rect: np.ndarray, boxes: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _inside_bounds(p, lo, hi):
-    """Indices of the points (N×≥3 float32) with ``lo ≤ (x, y, z) ≤ hi`` (float32 bounds)."""
-    out = np.empty(p.shape[0], np.int64)
-    n = 0
-    for i in range(p.shape[0]):
-        if (lo[0] <= p[i, 0] <= hi[0]) and (lo[1] <= p[i, 1] <= hi[1]) and (lo[2] <= p[i, 2] <= hi[2]):
-            out[n] = i
-            n += 1
-    return out[:n]
+def _velo_bounds(boxes, cs, t_velo_rect):
+    """Axis-aligned bounds (lo, hi: 3 float32 each, LiDAR frame, m) of the corners of the B×7
+    rect-frame boxes (``cs``: B×2 cos, sin of ry), widened by 1 mm; lo > hi when B = 0."""
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    for b in range(boxes.shape[0]):
+        h, w, l, x, y, z = boxes[b, 0], boxes[b, 1], boxes[b, 2], boxes[b, 3], boxes[b, 4], boxes[b, 5]
+        c, s = cs[b, 0], cs[b, 1]
+        for sx in (-0.5, 0.5):
+            for sz in (-0.5, 0.5):
+                for top in (0.0, 1.0):
+                    dx, dz = sx * l, sz * w  # corner = R_y(ry)·(dx, −top·h, dz) + (x, y, z)
+                    cx, cy, cz = c * dx + s * dz + x, y - top * h, -s * dx + c * dz + z
+                    for r in range(3):
+                        v = t_velo_rect[r, 0] * cx + t_velo_rect[r, 1] * cy + t_velo_rect[r, 2] * cz + t_velo_rect[r, 3]
+                        lo[r], hi[r] = min(lo[r], v), max(hi[r], v)
+    return (lo - 1e-3).astype(np.float32), (hi + 1e-3).astype(np.float32)
+
+
+@njit(cache=True)
+def _scan_pass(p, t_rect_velo, max_range, half_width, max_height, boxes, cs, lo, hi):
+    """One pass over the scan ``p`` (N×≥3 float32, LiDAR frame).
+
+    Returns ``(cand, counts)``: ``cand`` 3×K float64, the rect-frame coordinates of the ground
+    candidates (0 < x < ``max_range``, |y| < ``half_width``, z < ``max_height``; float32
+    comparisons, as numpy's on the float32 scan), in scan order, one row per axis; ``counts``
+    (B int64) the points inside each of the B×7 rect-frame boxes ``(h, w, l, x, y, z, ry)``
+    (``cs``: cos, sin of ry), tested as :func:`points_in_boxes` does, on the points inside
+    the boxes' LiDAR-frame bounds ``lo``, ``hi`` only.
+    """
+    n, nb = p.shape[0], boxes.shape[0]
+    cand = np.empty((3, n))
+    counts = np.zeros(nb, np.int64)
+    k = 0
+    for i in range(n):
+        px, py, pz = p[i, 0], p[i, 1], p[i, 2]
+        ground = px > 0 and px < max_range and abs(py) < half_width and pz < max_height
+        inside = lo[0] <= px <= hi[0] and lo[1] <= py <= hi[1] and lo[2] <= pz <= hi[2]
+        if not (ground or inside):
+            continue
+        x, y, z = np.float64(px), np.float64(py), np.float64(pz)
+        r0 = t_rect_velo[0, 0] * x + t_rect_velo[0, 1] * y + t_rect_velo[0, 2] * z + t_rect_velo[0, 3]
+        r1 = t_rect_velo[1, 0] * x + t_rect_velo[1, 1] * y + t_rect_velo[1, 2] * z + t_rect_velo[1, 3]
+        r2 = t_rect_velo[2, 0] * x + t_rect_velo[2, 1] * y + t_rect_velo[2, 2] * z + t_rect_velo[2, 3]
+        if ground:
+            cand[0, k], cand[1, k], cand[2, k] = r0, r1, r2
+            k += 1
+        if inside:
+            for b in range(nb):
+                dx, dy, dz = r0 - boxes[b, 3], r1 - boxes[b, 4], r2 - boxes[b, 5]
+                ox = cs[b, 0] * dx - cs[b, 1] * dz
+                oz = cs[b, 1] * dx + cs[b, 0] * dz
+                if (abs(ox) <= boxes[b, 2] / 2 and abs(oz) <= boxes[b, 1] / 2
+                        and dy <= 0.0 and dy >= -boxes[b, 0]):
+                    counts[b] += 1
+    return cand[:, :k], counts
+
+
+def _scan(pts_velo: np.ndarray, calib: Calibration, boxes: np.ndarray,
+          ground: tuple[float, float, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_scan_pass` of the N×≥3 scan with the B×7 ``boxes`` and the ground limits
+    ``(max_range, half_width, max_height)`` (m; None: no candidates)."""
+    p = np.ascontiguousarray(pts_velo, dtype=np.float32)
+    if p.ndim != 2 or p.shape[1] < 3:
+        raise ValueError(f"pts_velo: expected an N×3 array, got shape {p.shape}")
+    boxes = np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 7)
+    cs = np.ascontiguousarray(np.column_stack([np.cos(boxes[:, 6]), np.sin(boxes[:, 6])]))
+    lo, hi = _velo_bounds(boxes, cs, np.array(calib.T_velo_rect))
+    limits = (0.0, 0.0, 0.0) if ground is None else ground
+    return _scan_pass(p, np.array(calib.T_rect_velo), *(np.float32(v) for v in limits), boxes, cs, lo, hi)
+
+
+def _boxes_of(objects: list[Object3D]) -> tuple[list[int], np.ndarray]:
+    """The indices of the objects that are not DontCare, and their B×7 boxes ``(h, w, l, x, y, z, ry)``."""
+    keep = [i for i, o in enumerate(objects) if not o.is_dontcare]
+    return keep, np.array([[objects[i].h, objects[i].w, objects[i].l, objects[i].x, objects[i].y,
+                            objects[i].z, objects[i].ry] for i in keep], dtype=np.float64).reshape(-1, 7)
 
 
 def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: Calibration) -> np.ndarray:
     """Number of LiDAR points inside each object's 3D box (one int per object; 0 for DontCare).
 
-    One compiled pass over the scan keeps the points inside the axis-aligned bounds (LiDAR
-    frame) of all the boxes' corners (a few thousand of ~120k); the exact test
-    (:func:`points_in_boxes`) runs on those only, every box at once.
+    One compiled pass over the scan (:func:`_scan_pass`) tests the points inside the
+    axis-aligned bounds (LiDAR frame) of all the boxes' corners (a few thousand of ~120k)
+    exactly, every box at once, in the rect frame as :func:`points_in_boxes` does.
     """
+    return counts_and_ground_plane(pts_velo, objects, calib, plane=False)[0]
+
+
+def counts_and_ground_plane(pts_velo: np.ndarray, objects: list[Object3D], calib: Calibration, *,
+                            plane: bool = True, **plane_args: float
+                            ) -> tuple[np.ndarray, np.ndarray, int]:
+    """:func:`count_points_in_boxes` and :func:`fit_ground_plane` (``plane_args``: its keyword
+    arguments) from one pass over the N×4 scan (LiDAR frame, m). Returns ``(counts per object,
+    abcd (rect frame), inliers)``; without ``plane``, ``(counts, NaN×4, 0)``."""
+    args = {**_PLANE_DEFAULTS, **plane_args}
+    keep, boxes = _boxes_of(objects)
+    ground = (args["max_range_m"], args["half_width_m"], args["max_height_m"]) if plane else None
+    cand, box_counts = _scan(pts_velo, calib, boxes, ground)
     counts = np.zeros(len(objects), dtype=np.int64)
-    keep = [i for i, o in enumerate(objects) if not o.is_dontcare]
-    if not keep:
-        return counts
-    boxes = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in (objects[i] for i in keep)])
-    corners_velo = calib.rect_to_velo(box_corners_rect(boxes).reshape(-1, 3)).reshape(-1, 8, 3)
-    p = np.ascontiguousarray(pts_velo, dtype=np.float32)
-    q = p[_inside_bounds(p, corners_velo.min(axis=(0, 1)).astype(np.float32),
-                         corners_velo.max(axis=(0, 1)).astype(np.float32)), :3]
-    counts[keep] = points_in_boxes(calib.velo_to_rect(q), boxes).sum(axis=0)
-    return counts
+    counts[keep] = box_counts
+    if not plane:
+        return counts, np.full(4, np.nan), 0
+    abcd, inliers = _plane_of_candidates(cand, args)
+    return counts, abcd, inliers
 
 
 @njit(cache=True)
-def _ground_candidates_rect(p, t_rect_velo, max_range, half_width, max_height):
-    """Rect-frame coordinates (K×3 float64, m) of the scan points ``p`` (N×≥3 float32, LiDAR
-    frame) with 0 < x < ``max_range``, |y| < ``half_width``, z < ``max_height`` (float32
-    comparisons, as numpy's on the float32 scan), in scan order: one pass to count, one to map."""
-    n = 0
-    for i in range(p.shape[0]):
-        if p[i, 0] > 0 and p[i, 0] < max_range and abs(p[i, 1]) < half_width and p[i, 2] < max_height:
-            n += 1
-    out = np.empty((n, 3))
-    k = 0
-    for i in range(p.shape[0]):
-        if p[i, 0] > 0 and p[i, 0] < max_range and abs(p[i, 1]) < half_width and p[i, 2] < max_height:
-            x, y, z = np.float64(p[i, 0]), np.float64(p[i, 1]), np.float64(p[i, 2])
-            for r in range(3):
-                out[k, r] = t_rect_velo[r, 0] * x + t_rect_velo[r, 1] * y + t_rect_velo[r, 2] * z + t_rect_velo[r, 3]
-            k += 1
-    return out
-
-
-@njit(cache=True)
-def _ransac_plane(pts, triples, threshold):
-    """RANSAC: of the planes through each row of ``triples`` (indices into the N×3 ``pts``), the
-    one (a, b, c, d; unit normal) with most points within ``threshold``, the first on ties;
-    degenerate (collinear or repeated) triples are skipped; NaN×4 when all are."""
+def _ransac_plane(x, y, z, triples, threshold):
+    """RANSAC: of the planes through each row of ``triples`` (indices into the points ``(x, y,
+    z)``, three float64 arrays, rect frame), the one (a, b, c, d; unit normal) with most points
+    within ``threshold``, the first on ties; degenerate (collinear or repeated) triples are
+    skipped; NaN×4 when all are. One array per axis, so that the count over the points is one
+    vectorised loop."""
     best, plane = -1, np.full(4, np.nan)
     for it in range(triples.shape[0]):
-        a, b, c = pts[triples[it, 0]], pts[triples[it, 1]], pts[triples[it, 2]]
-        u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-        v0, v1, v2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+        i, j, m = triples[it, 0], triples[it, 1], triples[it, 2]
+        u0, u1, u2 = x[j] - x[i], y[j] - y[i], z[j] - z[i]
+        v0, v1, v2 = x[m] - x[i], y[m] - y[i], z[m] - z[i]
         n0, n1, n2 = u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
         norm = np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
         if not norm > 1e-9:
             continue
         n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
-        d = -(n0 * a[0] + n1 * a[1] + n2 * a[2])
+        d = -(n0 * x[i] + n1 * y[i] + n2 * z[i])
         count = 0
-        for i in range(pts.shape[0]):
-            if abs(n0 * pts[i, 0] + n1 * pts[i, 1] + n2 * pts[i, 2] + d) < threshold:
-                count += 1
+        for q in range(x.shape[0]):
+            count += abs(n0 * x[q] + n1 * y[q] + n2 * z[q] + d) < threshold
         if count > best:
             best = count
             plane[0], plane[1], plane[2], plane[3] = n0, n1, n2, d
@@ -175,46 +235,56 @@ def _ransac_plane(pts, triples, threshold):
 
 
 @njit(cache=True)
-def _within(pts, abcd, threshold):
-    """Booleans: which of the N×3 points lie within ``threshold`` of plane ``abcd``."""
-    out = np.empty(pts.shape[0], np.bool_)
-    for i in range(pts.shape[0]):
-        out[i] = abs(abcd[0] * pts[i, 0] + abcd[1] * pts[i, 1] + abcd[2] * pts[i, 2] + abcd[3]) < threshold
+def _within(x, y, z, abcd, threshold):
+    """Booleans: which of the points ``(x, y, z)`` (float64 arrays) lie within ``threshold`` of plane ``abcd``."""
+    out = np.empty(x.shape[0], np.bool_)
+    for i in range(x.shape[0]):
+        out[i] = abs(abcd[0] * x[i] + abcd[1] * y[i] + abcd[2] * z[i] + abcd[3]) < threshold
     return out
 
 
 @njit(cache=True)
-def _scatter(pts, inl):
-    """(count, centroid, 3×3 scatter about it) of the N×3 points where ``inl`` is true."""
+def _scatter(x, y, z, inl):
+    """(count, centroid, 3×3 scatter about it) of the points ``(x, y, z)`` where ``inl`` is true."""
     m = 0
     centre = np.zeros(3)
-    for i in range(pts.shape[0]):
+    for i in range(x.shape[0]):
         if inl[i]:
             m += 1
-            for j in range(3):
-                centre[j] += pts[i, j]
+            centre[0] += x[i]
+            centre[1] += y[i]
+            centre[2] += z[i]
     centre /= max(m, 1)
     scatter = np.zeros((3, 3))
-    for i in range(pts.shape[0]):
+    for i in range(x.shape[0]):
         if inl[i]:
-            for j in range(3):
-                for k in range(3):
-                    scatter[j, k] += (pts[i, j] - centre[j]) * (pts[i, k] - centre[k])
+            d0, d1, d2 = x[i] - centre[0], y[i] - centre[1], z[i] - centre[2]
+            scatter[0, 0] += d0 * d0
+            scatter[0, 1] += d0 * d1
+            scatter[0, 2] += d0 * d2
+            scatter[1, 0] += d1 * d0
+            scatter[1, 1] += d1 * d1
+            scatter[1, 2] += d1 * d2
+            scatter[2, 0] += d2 * d0
+            scatter[2, 1] += d2 * d1
+            scatter[2, 2] += d2 * d2
     return m, centre, scatter
 
 
-def _refit_plane(pts: np.ndarray, abcd: np.ndarray, threshold: float, rounds: int) -> np.ndarray:
-    """Least-squares refits of plane ``abcd`` to the N×3 points within ``threshold`` of it (the
-    smallest principal axis of their scatter through their centroid), up to ``rounds`` times or
-    until the inlier set stops changing; fewer than 3 inliers keep the plane as it is."""
-    inl = _within(pts, abcd, threshold)
+def _refit_plane(xyz: tuple[np.ndarray, np.ndarray, np.ndarray], abcd: np.ndarray, threshold: float,
+                 rounds: int) -> np.ndarray:
+    """Least-squares refits of plane ``abcd`` to the points ``xyz`` (one float64 array per axis)
+    within ``threshold`` of it (the smallest principal axis of their scatter through their
+    centroid), up to ``rounds`` times or until the inlier set stops changing; fewer than 3
+    inliers keep the plane as it is."""
+    inl = _within(*xyz, abcd, threshold)
     for _ in range(rounds):
-        m, centre, scatter = _scatter(pts, inl)
+        m, centre, scatter = _scatter(*xyz, inl)
         if m < 3:
             break
         normal = np.linalg.eigh(scatter)[1][:, 0]  # smallest principal axis
         abcd = np.append(normal, -normal @ centre)
-        new_inl = _within(pts, abcd, threshold)
+        new_inl = _within(*xyz, abcd, threshold)
         if np.array_equal(new_inl, inl):
             break
         inl = new_inl
@@ -228,6 +298,10 @@ def _triples(seed: int, n: int, iterations: int) -> np.ndarray:
     out = np.random.default_rng(seed).integers(0, n, size=(iterations, 3))
     out.setflags(write=False)
     return out
+
+
+_PLANE_DEFAULTS = {"max_range_m": 40.0, "half_width_m": 15.0, "max_height_m": -1.0,
+                   "distance_threshold_m": 0.15, "iterations": 100, "max_points": 2000, "seed": 0}
 
 
 def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: float = 40.0,
@@ -247,19 +321,25 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     camera frame** with unit normal pointing up (b < 0, camera y is down), and the inlier
     count over all the points used. Too few points → ``(NaN×4, 0)``.
     """
-    p = np.ascontiguousarray(pts_velo, dtype=np.float32)
-    pts_rect = _ground_candidates_rect(p, np.array(calib.T_rect_velo, dtype=np.float64),  # writable copy
-                                       np.float32(max_range_m), np.float32(half_width_m),
-                                       np.float32(max_height_m))
-    if len(pts_rect) < 50:
+    args = dict(max_range_m=max_range_m, half_width_m=half_width_m, max_height_m=max_height_m,
+                distance_threshold_m=distance_threshold_m, iterations=iterations, max_points=max_points,
+                seed=seed)
+    cand, _ = _scan(pts_velo, calib, np.empty((0, 7)), (max_range_m, half_width_m, max_height_m))
+    return _plane_of_candidates(cand, args)
+
+
+def _plane_of_candidates(cand: np.ndarray, args: dict) -> tuple[np.ndarray, int]:
+    """:func:`fit_ground_plane`'s RANSAC and refits on its candidates ``cand`` (3×K, rect frame)."""
+    if cand.shape[1] < 50:
         return np.full(4, np.nan), 0
-    stride = max(1, int(np.ceil(len(pts_rect) / max_points)))
-    sub = np.ascontiguousarray(pts_rect[::stride])
-    triples = _triples(seed, len(sub), max(int(iterations), 1))
-    abcd = _ransac_plane(sub, triples, float(distance_threshold_m))
-    refit_pts = np.ascontiguousarray(pts_rect[:: max(1, stride // 4)])  # up to 4× the RANSAC points
-    abcd = _refit_plane(refit_pts, abcd, float(distance_threshold_m), 5)
-    inliers = int(_within(pts_rect, abcd, float(distance_threshold_m)).sum())
+    threshold = float(args["distance_threshold_m"])
+    stride = max(1, int(np.ceil(cand.shape[1] / args["max_points"])))
+    sub = tuple(np.ascontiguousarray(cand[r, ::stride]) for r in range(3))
+    triples = _triples(int(args["seed"]), len(sub[0]), max(int(args["iterations"]), 1))
+    abcd = _ransac_plane(*sub, triples, threshold)
+    refit = tuple(np.ascontiguousarray(cand[r, :: max(1, stride // 4)]) for r in range(3))  # up to 4× the RANSAC points
+    abcd = _refit_plane(refit, abcd, threshold, 5)
+    inliers = int(_within(*(np.ascontiguousarray(cand[r]) for r in range(3)), abcd, threshold).sum())
     if abcd[1] > 0:
         abcd = -abcd
     return abcd, inliers
@@ -269,12 +349,15 @@ def warm_up_kernels() -> None:
     """Compile (or load from numba's cache) this module's loops on a toy scan, e.g. once in a
     parent before it forks workers, so that they do not each compile them. numba compiles one
     specialisation per argument type, read-only arrays included, so the toy scan is warmed both
-    writable and read-only (as :func:`read_velodyne` returns it) and RANSAC with the read-only
+    writable and read-only (as a scan from ``np.frombuffer``) and RANSAC with the read-only
     triples of :func:`_triples`."""
     writable = np.zeros((4, 4), np.float32)
+    boxes, cs, eye = np.zeros((1, 7)), np.zeros((1, 2)), np.eye(4)
+    lo, hi = _velo_bounds(boxes, cs, eye)
+    one = np.float32(1.0)
     for pts in (writable, np.frombuffer(writable.tobytes(), np.float32).reshape(4, 4)):
-        rect = _ground_candidates_rect(pts, np.eye(4), np.float32(1.0), np.float32(1.0), np.float32(1.0))
-        _inside_bounds(pts, np.zeros(3, np.float32), np.ones(3, np.float32))
-    plane = _ransac_plane(np.eye(3), _triples(0, 3, 1), 0.1)
-    _scatter(np.eye(3), np.ones(3, np.bool_))
-    _within(rect, plane, 0.1)
+        _scan_pass(pts, eye, one, one, one, boxes, cs, lo, hi)
+    xyz = tuple(np.ones(3) for _ in range(3))
+    plane = _ransac_plane(*xyz, _triples(0, 3, 1), 0.1)
+    inl = _within(*xyz, plane, 0.1)
+    _scatter(*xyz, inl)

@@ -42,8 +42,7 @@ from kitti_affordance.kitti.images import read_image
 from kitti_affordance.kitti.layout import SplitPlan, plan_splits
 from kitti_affordance.kitti.lidar import (
     calibration_ground_plane,
-    count_points_in_boxes,
-    fit_ground_plane,
+    counts_and_ground_plane,
     read_velodyne_if_any,
     warm_up_kernels,
 )
@@ -211,10 +210,9 @@ def _lidar_of(frame: KittiFrame, objects: list, cfg: PrepareConfig
             "reason": f"{problem}: no LiDAR counts; ground plane from the calibration (host z = 0)"}]
     if pts is None:
         return None, np.full(4, np.nan), 0, "none", []
-    counts = count_points_in_boxes(pts, objects, calib)
-    plane, inliers = fit_ground_plane(pts, calib, max_range_m=cfg.plane_max_range_m,
-                                      distance_threshold_m=cfg.plane_distance_threshold_m,
-                                      iterations=cfg.plane_iterations)
+    counts, plane, inliers = counts_and_ground_plane(pts, objects, calib, max_range_m=cfg.plane_max_range_m,
+                                                     distance_threshold_m=cfg.plane_distance_threshold_m,
+                                                     iterations=cfg.plane_iterations)
     return counts, plane, inliers, "lidar", []
 
 

@@ -89,6 +89,33 @@ def test_calibration_is_frozen():
         calib().P2 = np.eye(3, 4)  # type: ignore[misc]
 
 
+def test_frames_sharing_a_text_each_name_their_own_file(tmp_path):
+    """KITTI's frames of one drive share one calibration text, parsed once: each frame still
+    names its own file (in errors too), its matrices are the text's and cannot be changed."""
+    text = "\n".join(ln for ln in (SAMPLE / "calib" / "000000.txt").read_text().splitlines()
+                     if not ln.startswith("P3"))
+    (tmp_path / "000007.txt").write_text(text)
+    (tmp_path / "000008.txt").write_text(text)
+    a, b = Calibration.from_file(tmp_path / "000007.txt"), Calibration.from_file(tmp_path / "000008.txt")
+    assert (a.source.name, b.source.name) == ("000007.txt", "000008.txt")
+    # 000000's P2 row 0 as in the file: 707.0493 0 604.0814 45.75831
+    np.testing.assert_allclose(b.P2[0], [707.0493, 0.0, 604.0814, 45.75831])
+    np.testing.assert_array_equal(b.T_rect_velo, calib().T_rect_velo)
+    with pytest.raises(BadInput, match=r"000008\.txt: no P3"):
+        b.P(3)
+    with pytest.raises(ValueError, match="read-only"):
+        b.P2[0, 0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        b.T_rect_velo[0, 0] = 1.0
+
+
+def test_a_bad_text_read_twice_names_each_file(tmp_path):
+    for name in ("000001.txt", "000002.txt"):
+        (tmp_path / name).write_text("P2: 1 2 3 4 5 6 7 8 9 10 11 12\n")  # no R0_rect, Tr_velo_to_cam
+        with pytest.raises(BadInput, match=rf"{name[:6]}\.txt: missing R0_rect"):
+            Calibration.from_file(tmp_path / name)
+
+
 def test_missing_r0_rect_names_file(tmp_path):
     bad = tmp_path / "000000.txt"
     bad.write_text("\n".join(ln for ln in (SAMPLE / "calib" / "000000.txt").read_text().splitlines()

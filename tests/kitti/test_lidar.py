@@ -100,15 +100,15 @@ def test_points_in_two_boxes_by_hand():
 
 def test_warm_up_leaves_nothing_to_compile_for_a_real_frame():
     """Pool workers fork after ``warm_up_kernels``: a frame of prepare must not need a kernel
-    specialisation it did not warm (a read-only scan from ``read_velodyne``, RANSAC's read-only
-    triples), or every worker loads or compiles it again."""
+    specialisation it did not warm (RANSAC's read-only triples, the read-only matrices of a
+    calibration), or every worker loads or compiles it again."""
     from kitti_affordance.kitti import lidar
     from kitti_affordance.kitti.frames import KittiFolder
     from kitti_affordance.ranging import area_resize
     from kitti_affordance.ranging.prepare import PrepareConfig, process_frame
 
-    kernels = [lidar._ground_candidates_rect, lidar._ransac_plane, lidar._scatter, lidar._within,
-               lidar._inside_bounds, area_resize._resize_area]
+    kernels = [lidar._velo_bounds, lidar._scan_pass, lidar._ransac_plane, lidar._scatter, lidar._within,
+               area_resize._resize_area]
     lidar.warm_up_kernels()
     area_resize.warm_up()
     before = [len(k.signatures) for k in kernels]
@@ -116,3 +116,46 @@ def test_warm_up_leaves_nothing_to_compile_for_a_real_frame():
     for f in folder.frame_ids():
         process_frame(folder, f, True, PrepareConfig())
     assert [len(k.signatures) for k in kernels] == before
+
+
+def test_counts_in_two_boxes_by_hand_through_the_calibration():
+    """The compiled scan pass counts the hand-worked points of ``test_points_in_two_boxes_by_hand``
+    (A holds 1 of them, B 2) given as a LiDAR scan of frame 000000's calibration, one pass with
+    the ground plane's candidates; a DontCare box counts 0."""
+    from kitti_affordance.kitti.labels import parse_label_line
+    from kitti_affordance.kitti.lidar import counts_and_ground_plane
+
+    calib = Calibration.from_file(SAMPLE / "calib" / "000000.txt")
+    objs = [parse_label_line("Car 0 0 0 0 0 0 0 1.5 2.0 4.0 0.0 1.6 10.0 0.0"),
+            parse_label_line("DontCare -1 -1 -10 0 0 0 0 1.5 2.0 4.0 0.0 1.6 10.0 0.0"),
+            parse_label_line(f"Van 0 0 0 0 0 0 0 1.5 2.0 4.0 5.0 1.6 20.0 {np.pi / 2}")]
+    rect = np.array([[1.9, 1.0, 10.9], [2.1, 1.0, 10.0], [0.0, 0.0, 10.0],
+                     [5.9, 1.5, 21.9], [6.5, 1.5, 20.0], [5.0, 1.5, 21.5]])
+    scan = np.column_stack([calib.rect_to_velo(rect), np.zeros(len(rect))]).astype(np.float32)
+    assert count_points_in_boxes(scan, objs, calib).tolist() == [1, 0, 2]
+    counts, abcd, inliers = counts_and_ground_plane(scan, objs, calib)
+    assert counts.tolist() == [1, 0, 2] and inliers == 0 and np.isnan(abcd).all()  # 6 points: no plane
+
+
+def test_one_pass_gives_the_separate_functions_results():
+    """``counts_and_ground_plane`` (prepare's single pass) equals ``count_points_in_boxes`` and
+    ``fit_ground_plane`` run apart, on the three real frames."""
+    from kitti_affordance.kitti.lidar import counts_and_ground_plane
+
+    for frame in ("000000", "000001", "000002"):
+        calib = Calibration.from_file(SAMPLE / "calib" / f"{frame}.txt")
+        objs = read_labels(SAMPLE / "label_2" / f"{frame}.txt")
+        pts = read_velodyne(SAMPLE / "velodyne" / f"{frame}.bin")
+        counts, abcd, inliers = counts_and_ground_plane(pts, objs, calib, iterations=50)
+        assert counts.tolist() == count_points_in_boxes(pts, objs, calib).tolist()
+        ref_abcd, ref_inliers = fit_ground_plane(pts, calib, iterations=50)
+        assert inliers == ref_inliers > 5000
+        np.testing.assert_array_equal(abcd, ref_abcd)
+
+
+def test_a_folder_or_missing_scan_is_named(tmp_path):
+    (tmp_path / "000005.bin").mkdir()
+    with pytest.raises(BadInput, match=r"000005\.bin: expected a velodyne file, found a folder"):
+        read_velodyne(tmp_path / "000005.bin")
+    with pytest.raises(BadInput, match=r"000006\.bin: velodyne file not found"):
+        read_velodyne(tmp_path / "000006.bin")
