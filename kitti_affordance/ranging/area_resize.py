@@ -56,6 +56,34 @@ def area_taps(n_in: int, n_out: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, nogil=True)
+def _columns(buf, xi, xw, o):
+    """Row ``o`` (W'×C uint8) ← the column taps ``(xi, xw)`` applied to ``buf`` (W·C float32)."""
+    c = o.shape[1]
+    for ox in range(o.shape[0]):
+        for ch in range(c):
+            s = np.float32(0.0)
+            for k in range(xi.shape[1]):
+                s += xw[ox, k] * buf[xi[ox, k] * c + ch]
+            o[ox, ch] = np.uint8(min(max(np.rint(s), 0.0), 255.0))
+
+
+@njit(cache=True, nogil=True)
+def _columns_rgb(buf, xi, xw, o):
+    """:func:`_columns` for 3 channels: the three sums of a pixel share each tap's weight and
+    index (the same sums, in the same order; about half the time)."""
+    for ox in range(o.shape[0]):
+        s0, s1, s2 = np.float32(0.0), np.float32(0.0), np.float32(0.0)
+        for k in range(xi.shape[1]):
+            wt, b = xw[ox, k], xi[ox, k] * 3
+            s0 += wt * buf[b]
+            s1 += wt * buf[b + 1]
+            s2 += wt * buf[b + 2]
+        o[ox, 0] = np.uint8(min(max(np.rint(s0), 0.0), 255.0))
+        o[ox, 1] = np.uint8(min(max(np.rint(s1), 0.0), 255.0))
+        o[ox, 2] = np.uint8(min(max(np.rint(s2), 0.0), 255.0))
+
+
+@njit(cache=True, nogil=True)
 def _resize_area(src, yi, yw, xi, xw, out):
     """``out`` (H'×W'×C uint8) ← area average of ``src`` (H×W×C uint8, C-contiguous) with the
     taps of :func:`area_taps` for rows (``yi, yw``) and columns (``xi, xw``)."""
@@ -73,14 +101,10 @@ def _resize_area(src, yi, yw, xi, xw, out):
                 row = flat[yi[oy, k]]
                 for j in range(w * c):
                     buf[j] += wk * np.float32(row[j])
-        o = out[oy]
-        for ox in range(out.shape[1]):
-            for ch in range(c):
-                s = np.float32(0.0)
-                for k in range(xi.shape[1]):
-                    s += xw[ox, k] * buf[xi[ox, k] * c + ch]
-                v = np.rint(s)
-                o[ox, ch] = np.uint8(min(max(v, 0.0), 255.0))
+        if c == 3:
+            _columns_rgb(buf, xi, xw, out[oy])
+        else:
+            _columns(buf, xi, xw, out[oy])
     return out
 
 
