@@ -526,23 +526,18 @@ def _write_samples(folder: Path, rname: str, sname: str, frames: list[str], resu
                    slots: _Slots, fd: int | None) -> pd.DataFrame:
     """Put ``<range>_<split>.npy`` (written row by row by the workers) under its final name and
     write its Parquet index atomically; return the index."""
-    index_rows = []
-    row = 0
-    for f in frames:
-        for m in np.asarray(results[f]["meta"][rname], dtype=np.float64).reshape(-1, 12):
-            ci, cam, mirror = int(m[0]), int(m[1]), int(m[2])
-            vals, present = m[3:9], m[9:12].astype(int)
-            index_rows.append({"row": row + ci, "frame_id": f, "camera": cam, "mirror": mirror,
-                               "negative": int(not present.any()),
-                               **{c: float(v) for c, v in zip(TARGET_COLUMNS, vals)},
-                               **{c: int(p) for c, p in zip(PRESENT_COLUMNS, present)}})
-        row += slots.n_images[f]
+    metas = [np.asarray(results[f]["meta"][rname], dtype=np.float64).reshape(-1, 12) for f in frames]
+    m = np.concatenate(metas) if metas else np.empty((0, 12))
+    per_frame = [len(x) for x in metas]
+    first_rows = np.cumsum([0] + [slots.n_images[f] for f in frames])[:-1]  # the frame's first image row
+    present = m[:, 9:12].astype(np.int64)
+    columns = {"row": np.repeat(first_rows, per_frame).astype(np.int64) + m[:, 0].astype(np.int64),
+               "frame_id": np.repeat(np.array(frames, dtype=object), per_frame),
+               "camera": m[:, 1].astype(np.int64), "mirror": m[:, 2].astype(np.int64),
+               "negative": (~present.any(axis=1)).astype(np.int64),
+               **{c: m[:, 3 + i].astype(np.float32) for i, c in enumerate(TARGET_COLUMNS)},
+               **{c: present[:, i] for i, c in enumerate(PRESENT_COLUMNS)}}
     _finish_array(slots, (rname, sname), frames, fd, folder / f"{rname}_{sname}.npy")
-    cols = ["row", "frame_id", "camera", "mirror", "negative", *TARGET_COLUMNS, *PRESENT_COLUMNS]
-    idx = pd.DataFrame(index_rows, columns=cols)
-    for c in ("row", "camera", "mirror", "negative", *PRESENT_COLUMNS):
-        idx[c] = idx[c].astype("int64")
-    for c in TARGET_COLUMNS:
-        idx[c] = idx[c].astype("float32")
+    idx = pd.DataFrame(columns)
     write_parquet(folder / f"{rname}_{sname}.parquet", idx)
     return idx
