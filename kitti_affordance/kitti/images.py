@@ -12,10 +12,17 @@ from kitti_affordance.core.fileio import read_input_bytes, write_bytes
 
 
 def read_image(path: str | Path) -> np.ndarray:
-    """Read an image file → H×W×3 uint8 RGB; unreadable or truncated files are :class:`BadInput`."""
+    """Read an image file → H×W×3 uint8 RGB; unreadable or truncated files are :class:`BadInput`.
+
+    A regular file is decoded by OpenCV straight from disk, as RGB (no BGR copy, no Python-side
+    read); where that fails, the file is read again to name the problem."""
     path = Path(path)
-    raw = np.frombuffer(read_input_bytes(path, "image file"), dtype=np.uint8)
-    rgb = cv2.imdecode(raw, cv2.IMREAD_COLOR_RGB) if raw.size else None  # decoded as RGB: no BGR copy
+    if path.is_file():
+        rgb = cv2.imread(str(path), cv2.IMREAD_COLOR_RGB)
+        if rgb is not None:
+            return rgb
+    raw = np.frombuffer(read_input_bytes(path, "image file"), dtype=np.uint8)  # not found, a folder, …
+    rgb = cv2.imdecode(raw, cv2.IMREAD_COLOR_RGB) if raw.size else None
     if rgb is None:
         raise BadInput(path, "cannot decode image (corrupt or not an image)")
     return rgb
