@@ -195,6 +195,9 @@ def counts_and_ground_plane(pts_velo: np.ndarray, objects: list[Object3D], calib
     """:func:`count_points_in_boxes` and :func:`fit_ground_plane` (``plane_args``: its keyword
     arguments) from one pass over the N×4 scan (LiDAR frame, m). Returns ``(counts per object,
     abcd (rect frame), inliers)``; without ``plane``, ``(counts, NaN×4, 0)``."""
+    unknown = sorted(set(plane_args) - set(_PLANE_DEFAULTS))
+    if unknown:
+        raise TypeError(f"counts_and_ground_plane: unknown plane argument(s) {', '.join(unknown)}")
     args = {**_PLANE_DEFAULTS, **plane_args}
     keep, boxes = _boxes_of(objects)
     ground = (args["max_range_m"], args["half_width_m"], args["max_height_m"]) if plane else None
