@@ -2,10 +2,12 @@ name: affordance
 file: affordance.pt
 kind: affordance
 description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) of configs/affordance_mirror.yaml
-  (issue 17): 16,000 iterations of 64 on 35,156 collected frames, each also mirrored (70,312 samples;
-  roads disjoint from val and test), best.pt picked on val (the last validation, 16,000). The default
-  of drive --perception convnet and perceive. Table 1 on the test roads (4 of 13 indicators at or under
-  the paper) and a 200 km drive on the evaluation roads 1000-1009 (1 collision) are in docs/results.md.'
+  continued to 32,000 iterations with configs/affordance_mirror_32k.yaml (issue 17): the 16,000-iteration
+  run on 35,156 collected frames, each also mirrored (70,312 samples; roads disjoint from val and test),
+  resumed with the longer cosine schedule (a warm restart at lr 0.5e-3, annealed to 0); best.pt picked
+  on val (the lowest val MAE, 1.229 at 31,000; 1.328 at 16,000). The default of drive --perception convnet
+  and perceive. Table 1 on the test roads (5 of 13 indicators at or under the paper) and a 200 km drive
+  on the evaluation roads 1000-1009 (0 collisions, 0 s off road) are in docs/results.md.'
 data:
   command: collect_driving --out drv50 --frames 50000 --seed 31 --workers 2 (configs/collect_driving.yaml;
     148.6 s)
@@ -18,38 +20,42 @@ data:
     the first 127 are the roads of the earlier 25,000-frame set'
 training:
   command: OMP_NUM_THREADS=2 nice -n 5 train configs/affordance_mirror.yaml --data drv50 --work-dir aff_m
-  config: configs/affordance_mirror.yaml
-  machine: '2-core AMD EPYC VM (Linux, torch 2.15 CPU), 2 threads; stopped (SIGSTOP) for 15.6 min of benchmarks,
-    and a test suite (12 min, nice 10) ran beside it: the minutes below are wall-clock including the stop'
-  iterations: 16000
-  minutes: 64.8
+    (16,000 it.); cp -r aff_m aff_m32; OMP_NUM_THREADS=2 nice -n 5 train configs/affordance_mirror_32k.yaml
+    --data drv50 --work-dir aff_m32 --resume (16,000 -> 32,000 it.)
+  config: configs/affordance_mirror_32k.yaml
+  machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU. The second half (07:57-09:19 UTC,
+    82 min) shared the machine with short profiling runs and a 6-minute test suite (its minutes are an
+    upper bound)
+  iterations: 31000
+  minutes: 82.3
   stopped: iterations done
-  best_val: 1.3279887809293967
+  best_val: 1.2289820852430422
 metrics:
   split: test
   values:
-    mae_angle: 0.0216
-    mae_toMarking_LL: 0.3637
-    mae_toMarking_ML: 0.1517
-    mae_toMarking_MR: 0.1557
-    mae_toMarking_RR: 0.3626
-    mae_dist_LL: 7.3824
-    mae_dist_MM: 4.819
-    mae_dist_RR: 6.617
-    mae_toMarking_L: 0.7239
-    mae_toMarking_M: 0.4294
-    mae_toMarking_R: 0.6221
-    mae_dist_L: 13.2934
-    mae_dist_R: 11.5083
+    mae_angle: 0.0203
+    mae_toMarking_LL: 0.357
+    mae_toMarking_ML: 0.1445
+    mae_toMarking_MR: 0.1497
+    mae_toMarking_RR: 0.3611
+    mae_dist_LL: 7.0624
+    mae_dist_MM: 4.6283
+    mae_dist_RR: 6.4423
+    mae_toMarking_L: 0.7366
+    mae_toMarking_M: 0.4345
+    mae_toMarking_R: 0.6287
+    mae_dist_L: 12.9585
+    mae_dist_R: 11.1144
     drive_km: 200.01
-    drive_collisions: 1
-    drive_collisions_per_100km: 0.5
+    drive_collisions: 0
+    drive_collisions_per_100km: 0.0
     drive_offroad_s: 0.0
   note: Table 1 layout (angle rad, the rest m) on the 9,844 test frames (50 test roads); drive on evaluation
     roads 1000-1009, 20 km each
-  command: evaluate --affordance aff_m/best.pt --data drv50 --out eval_B50; drive --perception convnet
-    --checkpoint aff_m/best.pt --km 20 --seeds 1000-1004 --out drive_B_a/drive.json (and 1005-1009 into
-    drive_B_b, side by side, one thread each)
-code: main c689c59 (training; evaluation and drives with 8621fb3, which adds the drive video window and changes docs and benchmarks only)
+  command: evaluate --affordance aff_m32/best.pt --data drv50 --out eval_C32; drive --perception convnet
+    --checkpoint aff_m32/best.pt --km 20 --seeds 1000-1004 --out drive_C_a/drive.json (and 1005-1009 into
+    drive_C_b, side by side, one thread each)
+code: main f0532c8 (training began at 72f384b; the changes between touch prepare_kitti, the LiDAR and
+  calibration readers, not training, evaluation or driving)
 size_bytes: 769085
-sha256: a2919a61a09ba041b9e93d78d75bb22f7e3710fea68ad05e55b19d03b3eeab3d
+sha256: dbaa01321d4b722d648843e04db83aff702d89d3ef9ccd175dc347f4e59142a6
