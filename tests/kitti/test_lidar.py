@@ -100,8 +100,8 @@ def test_points_in_two_boxes_by_hand():
 
 def test_warm_up_leaves_nothing_to_compile_for_a_real_frame():
     """Pool workers fork after ``warm_up_kernels``: a frame of prepare must not need a kernel
-    specialisation it did not warm (RANSAC's read-only triples, the read-only matrices of a
-    calibration), or every worker loads or compiles it again."""
+    specialisation it did not warm (e.g. RANSAC's read-only triples), or every worker loads or
+    compiles it again."""
     from kitti_affordance.kitti import lidar
     from kitti_affordance.kitti.frames import KittiFolder
     from kitti_affordance.ranging import area_resize
