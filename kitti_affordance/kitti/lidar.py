@@ -7,6 +7,7 @@ little-endian, 16 bytes a point.
 from __future__ import annotations
 
 import functools
+import inspect
 import os
 from pathlib import Path
 
@@ -303,10 +304,6 @@ def _triples(seed: int, n: int, iterations: int) -> np.ndarray:
     return out
 
 
-_PLANE_DEFAULTS = {"max_range_m": 40.0, "half_width_m": 15.0, "max_height_m": -1.0,
-                   "distance_threshold_m": 0.15, "iterations": 100, "max_points": 2000, "seed": 0}
-
-
 def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: float = 40.0,
                      half_width_m: float = 15.0, max_height_m: float = -1.0,
                      distance_threshold_m: float = 0.15, iterations: int = 100,
@@ -331,6 +328,11 @@ def fit_ground_plane(pts_velo: np.ndarray, calib: Calibration, *, max_range_m: f
     return _plane_of_candidates(cand, args)
 
 
+#: fit_ground_plane's keyword arguments and their defaults (its signature is the one source)
+_PLANE_DEFAULTS = {name: p.default for name, p in inspect.signature(fit_ground_plane).parameters.items()
+                   if p.kind is inspect.Parameter.KEYWORD_ONLY}
+
+
 def _plane_of_candidates(cand: np.ndarray, args: dict) -> tuple[np.ndarray, int]:
     """:func:`fit_ground_plane`'s RANSAC and refits on its candidates ``cand`` (3×K, rect frame)."""
     if cand.shape[1] < 50:
@@ -351,15 +353,13 @@ def _plane_of_candidates(cand: np.ndarray, args: dict) -> tuple[np.ndarray, int]
 def warm_up_kernels() -> None:
     """Compile (or load from numba's cache) this module's loops on a toy scan, e.g. once in a
     parent before it forks workers, so that they do not each compile them. numba compiles one
-    specialisation per argument type, read-only arrays included, so the toy scan is warmed both
-    writable and read-only (as a scan from ``np.frombuffer``) and RANSAC with the read-only
-    triples of :func:`_triples`."""
-    writable = np.zeros((4, 4), np.float32)
+    specialisation per argument type, read-only arrays included, so the kernels are warmed with
+    the types real calls pass (a writable scan, as :func:`read_velodyne` returns it; RANSAC's
+    read-only triples of :func:`_triples`)."""
     boxes, cs, eye = np.zeros((1, 7)), np.zeros((1, 2)), np.eye(4)
     lo, hi = _velo_bounds(boxes, cs, eye)
     one = np.float32(1.0)
-    for pts in (writable, np.frombuffer(writable.tobytes(), np.float32).reshape(4, 4)):
-        _scan_pass(pts, eye, one, one, one, boxes, cs, lo, hi)
+    _scan_pass(np.zeros((4, 4), np.float32), eye, one, one, one, boxes, cs, lo, hi)
     xyz = tuple(np.ones(3) for _ in range(3))
     plane = _ransac_plane(*xyz, _triples(0, 3, 1), 0.1)
     inl = _within(*xyz, plane, 0.1)
