@@ -58,7 +58,7 @@ class Object3D:
         Rows 0–3 are the bottom (ground) face, 4–7 the top face, both in the order
         (+l/2,+w/2), (+l/2,−w/2), (−l/2,−w/2), (−l/2,+w/2) in the object frame (x along l).
         """
-        return box_corners_rect(np.array([[self.h, self.w, self.l, self.x, self.y, self.z, self.ry]]))[0]
+        return box_corners_rect(boxes_array([self]))[0]
 
     def to_line(self) -> str:
         """The KITTI text line (results format when ``score`` is set)."""
@@ -70,6 +70,11 @@ class Object3D:
         if self.score is not None:
             parts.append(f"{self.score:.4f}")
         return " ".join(parts)
+
+
+def boxes_array(objects: list[Object3D]) -> np.ndarray:
+    """M×7 float64 boxes ``(h, w, l, x, y, z, ry)`` of ``objects`` (rect frame, bottom centre; m, rad)."""
+    return np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in objects], dtype=np.float64).reshape(-1, 7)
 
 
 def box_corners_rect(boxes: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from numba import njit
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import open_input, write_bytes
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.labels import Object3D
+from kitti_affordance.kitti.labels import Object3D, boxes_array
 
 _POINT = np.dtype("<f4")
 
@@ -78,7 +78,7 @@ def write_velodyne(path: str | Path, pts: np.ndarray) -> None:
 def points_in_box_mask(pts_rect: np.ndarray, obj: Object3D) -> np.ndarray:
     """Boolean mask of the N×3 rect-frame points (m) inside ``obj``'s 3D box (see
     :func:`points_in_boxes`)."""
-    return points_in_boxes(pts_rect, np.array([[obj.h, obj.w, obj.l, obj.x, obj.y, obj.z, obj.ry]]))[:, 0]
+    return points_in_boxes(pts_rect, boxes_array([obj]))[:, 0]
 
 
 def points_in_boxes(pts_rect: np.ndarray, boxes: np.ndarray) -> np.ndarray:
@@ -176,8 +176,7 @@ def _scan(pts_velo: np.ndarray, calib: Calibration, boxes: np.ndarray,
 def _boxes_of(objects: list[Object3D]) -> tuple[list[int], np.ndarray]:
     """The indices of the objects that are not DontCare, and their B×7 boxes ``(h, w, l, x, y, z, ry)``."""
     keep = [i for i, o in enumerate(objects) if not o.is_dontcare]
-    return keep, np.array([[objects[i].h, objects[i].w, objects[i].l, objects[i].x, objects[i].y,
-                            objects[i].z, objects[i].ry] for i in keep], dtype=np.float64).reshape(-1, 7)
+    return keep, boxes_array([objects[i] for i in keep])
 
 
 def count_points_in_boxes(pts_velo: np.ndarray, objects: list[Object3D], calib: Calibration) -> np.ndarray:

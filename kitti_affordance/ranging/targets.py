@@ -14,7 +14,7 @@ import numpy as np
 
 from kitti_affordance.core.zones import RANGES, X_REF, ZONES
 from kitti_affordance.kitti.calib import Calibration
-from kitti_affordance.kitti.labels import Object3D, box_corners_rect
+from kitti_affordance.kitti.labels import Object3D, box_corners_rect, boxes_array
 
 DEFAULT_CLASSES: tuple[str, ...] = ("Car", "Van")
 ZONE_X_LIMIT = 12.0
@@ -37,8 +37,7 @@ def reference_points_rect(objects: Sequence[Object3D], calib: Calibration) -> np
     host origin (the point whose host ``(x, y)`` is the vehicle's position)."""
     if not objects:
         return np.zeros((0, 3))
-    boxes = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in objects])
-    ground = box_corners_rect(boxes)[:, :4, :]  # K×4×3 bottom corners, rect frame
+    ground = box_corners_rect(boxes_array(objects))[:, :4, :]  # K×4×3 bottom corners, rect frame
     mids = (ground + np.roll(ground, -1, axis=1)) / 2.0  # K×4×3 edge midpoints (rect)
     host = calib.rect_to_host(mids.reshape(-1, 3)).reshape(-1, 4, 3)[:, :, :2]
     nearest = np.argmin(np.linalg.norm(host, axis=2), axis=1)

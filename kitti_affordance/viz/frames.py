@@ -21,7 +21,7 @@ import pandas as pd
 from kitti_affordance.eval.score import MAX_Y
 from kitti_affordance.kitti.calib import Calibration
 from kitti_affordance.kitti.frames import KittiFolder
-from kitti_affordance.kitti.labels import Object3D, box_corners_rect, read_results
+from kitti_affordance.kitti.labels import Object3D, box_corners_rect, boxes_array, read_results
 from kitti_affordance.ranging.targets import DEFAULT_CLASSES
 
 BLACK, GREEN, RED = (0, 0, 0), (0, 200, 0), (230, 0, 0)
@@ -148,8 +148,7 @@ def overlay_for_frame(split_dir: Path, frame_id: str, targets: pd.DataFrame | No
     objs: list[Object3D] = [o for o in frame.labels if o.type in classes] if frame.has_labels else []
     gt_boxes = np.array([o.bbox for o in objs], float).reshape(-1, 4)
     if objs:
-        boxes7 = np.array([[o.h, o.w, o.l, o.x, o.y, o.z, o.ry] for o in objs])
-        bottom = box_corners_rect(boxes7)[:, :4, :]
+        bottom = box_corners_rect(boxes_array(objs))[:, :4, :]
         foot = calib.rect_to_host(bottom.reshape(-1, 3)).reshape(-1, 4, 3)[:, :, :2]
     else:
         foot = np.zeros((0, 4, 2))

@@ -97,3 +97,14 @@ def test_boxes_move_to_image_3_by_their_disparity():
     (got,) = boxes_in_camera([car], calib, 3)
     np.testing.assert_allclose(got.bbox[0], 0.0 + u3.min() - u2.min(), atol=1e-9)
     np.testing.assert_allclose(got.bbox[2], 1.0 + u3.max() - u2.max(), atol=1e-9)
+
+
+def test_boxes_array_rows_are_the_label_fields():
+    from kitti_affordance.kitti.labels import boxes_array, parse_label_line
+
+    objs = [parse_label_line("Car 0.00 0 -1.58 587.01 173.33 614.12 200.12 1.65 1.67 3.64 -0.65 1.71 46.70 -1.59"),
+            parse_label_line("Van 0.00 1 1.57 0 0 10 10 2.00 1.90 5.00 3.00 1.60 20.00 1.57")]
+    # (h, w, l, x, y, z, ry) as written in columns 9-15 of each line
+    assert boxes_array(objs).tolist() == [[1.65, 1.67, 3.64, -0.65, 1.71, 46.70, -1.59],
+                                          [2.00, 1.90, 5.00, 3.00, 1.60, 20.00, 1.57]]
+    assert boxes_array([]).shape == (0, 7)
