@@ -139,8 +139,10 @@ def test_counts_in_two_boxes_by_hand_through_the_calibration():
 
 def test_one_pass_gives_the_separate_functions_results():
     """``counts_and_ground_plane`` (prepare's single pass) equals ``count_points_in_boxes`` and
-    ``fit_ground_plane`` run apart, on the three real frames."""
-    from kitti_affordance.kitti.lidar import counts_and_ground_plane
+    ``fit_ground_plane`` run apart, on the three real frames; its counts equal numpy's exact
+    test of every point (``points_in_boxes`` on the whole scan: no compiled pass, no bounds
+    prefilter), and its plane lies about the cameras' 1.65 m below."""
+    from kitti_affordance.kitti.lidar import counts_and_ground_plane, points_in_boxes
 
     for frame in ("000000", "000001", "000002"):
         calib = Calibration.from_file(SAMPLE / "calib" / f"{frame}.txt")
@@ -148,6 +150,11 @@ def test_one_pass_gives_the_separate_functions_results():
         pts = read_velodyne(SAMPLE / "velodyne" / f"{frame}.bin")
         counts, abcd, inliers = counts_and_ground_plane(pts, objs, calib, iterations=50)
         assert counts.tolist() == count_points_in_boxes(pts, objs, calib).tolist()
+        keep = [i for i, o in enumerate(objs) if not o.is_dontcare]
+        boxes = np.array([[objs[i].h, objs[i].w, objs[i].l, objs[i].x, objs[i].y, objs[i].z, objs[i].ry] for i in keep])
+        reference = points_in_boxes(calib.velo_to_rect(pts[:, :3]), boxes).sum(axis=0)
+        assert counts[keep].tolist() == reference.tolist() and counts.sum() == reference.sum() > 0
+        assert abcd[1] < -0.99 and abcd[3] == pytest.approx(1.65, abs=0.12)
         ref_abcd, ref_inliers = fit_ground_plane(pts, calib, iterations=50)
         assert inliers == ref_inliers > 5000
         np.testing.assert_array_equal(abcd, ref_abcd)
