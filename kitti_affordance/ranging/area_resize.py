@@ -5,7 +5,7 @@ non-integer scale (×1/2.499 across, ×1/2.5 down), which OpenCV serves with its
 per-pixel table: 3.1–3.5 ms an image inside ``prepare_kitti``'s frame loop on this project's
 2-core machine, against 2.1–2.3 ms for the same weights as two separable passes (alternate
 frames of one run), 1.0–1.3 ms since the column pass sums a pixel's three channels together
-(hot images; benchmarks/README.md)::
+(hot images, beside a training run; benchmarks/README.md)::
 
     out[v, u, c] = Σ_y wy[v, y] · Σ_x wx[u, x] · src[y, x, c]        (rounded half to even)
 
