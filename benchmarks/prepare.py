@@ -201,17 +201,19 @@ def main() -> None:
             run_prepare(tree, warm, tmp / f"warm_out_{name}", args.workers)
         print(f"frames={n} workers={args.workers}: image_2 {n}, image_3 {n_image_3} (those prepare reads), velodyne "
               f"{sum(p.suffix == '.bin' for t in tasks for p in t)}")
-        for name, tree in trees.items():
-            best = None
-            for r in range(args.repeats):
+        best: dict[str, tuple] = {}
+        for r in range(args.repeats):  # the trees interleaved, so that the VM's drift reaches both alike
+            for name, tree in trees.items():
                 f_fps = floor(tasks, args.workers)
                 res = run_prepare(tree, root, tmp / f"out_{name}_{r}", args.workers)
                 # gone before the next run: a kept 5 GB output would push the inputs out of the page cache
                 shutil.rmtree(tmp / f"out_{name}_{r}")
                 p_fps = n / res["seconds"]
-                if best is None or f_fps / p_fps < best[0]:
-                    best = (f_fps / p_fps, f_fps, p_fps, res)
-            ratio, f_fps, p_fps, res = best
+                print(f"  repeat {r} {name}: floor {f_fps:.1f} frames/s, prepare_kitti {p_fps:.1f} frames/s, "
+                      f"ratio {f_fps / p_fps:.2f}x", flush=True)
+                if name not in best or f_fps / p_fps < best[name][0]:
+                    best[name] = (f_fps / p_fps, f_fps, p_fps, res)
+        for name, (ratio, f_fps, p_fps, res) in best.items():
             print(f"{name:>4}: floor {f_fps:7.1f} frames/s, prepare_kitti {p_fps:7.1f} frames/s "
                   f"({res['seconds']:.2f} s; process with imports {res['process_s']:.2f} s), "
                   f"ratio {ratio:5.2f}x (aim <= 1.3x); peak RssAnon {res['anon_sum']:7.1f} MB all processes, "

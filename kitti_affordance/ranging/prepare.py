@@ -34,7 +34,7 @@ from kitti_affordance.core.config import at_least, fraction, positive
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import atomic_path, write_bytes, write_csv, write_json, write_parquet, write_report
 from kitti_affordance.core.progress import progress_bar
-from kitti_affordance.core.workers import worker_initializer
+from kitti_affordance.core.workers import keep_freed_memory, worker_initializer
 from kitti_affordance.core.zones import FRAME_RANGE, RANGES, ZONES
 from kitti_affordance.kitti.calib import KITTI_LIDAR_HEIGHT_M, Calibration
 from kitti_affordance.kitti.frames import KittiFolder, KittiFrame
@@ -341,6 +341,13 @@ def _init_worker(folder_of: dict[str, KittiFolder], slots: _Slots, fds: dict[tup
     _W.update(folder_of=folder_of, slots=slots, fds=fds, cfg=cfg)
 
 
+def _init_pool_worker(*init_args: Any) -> None:
+    """A forked worker: :func:`_init_worker`, and malloc keeping freed memory (its frames'
+    image buffers reused, not page-faulted in again: :func:`keep_freed_memory`)."""
+    keep_freed_memory()
+    _init_worker(*init_args)
+
+
 def _work(task: tuple[str, bool, list[tuple[str, str]]]) -> str:
     """Process one frame, write its images into their rows of the partial arrays (plain
     ``pwrite`` at the row's offset), and return its journal line (no images in it)."""
@@ -404,7 +411,7 @@ def _run_frames(tasks: list, workers: int, init_args: tuple):
     if workers > 1 and len(tasks) > 1:
         warm_up_kernels()  # compiled (or loaded from numba's cache) once, before the fork
         area_resize.warm_up()
-        with mp.get_context("fork").Pool(workers, **worker_initializer(_init_worker, init_args)) as pool:
+        with mp.get_context("fork").Pool(workers, **worker_initializer(_init_pool_worker, init_args)) as pool:
             yield from pool.imap_unordered(_work, tasks, chunksize=4)
     else:
         _init_worker(*init_args)

@@ -254,3 +254,24 @@ def test_empty_or_looping_lidar_is_reported_and_the_plane_falls_back_to_the_cali
     assert planes.loc["000002", "inliers"] > 1000  # the good frame still fits its own plane
     t = pd.read_csv(out / "frame_targets.csv", dtype={"frame_id": str})
     assert t[t.frame_id == "000000"].num_lidar_points.isna().all()
+
+
+def test_pool_workers_keep_freed_memory_and_the_caller_does_not(kitti_copy, tmp_path, monkeypatch):
+    """prepare_kitti's forked workers set malloc to keep freed memory (their image buffers reused
+    frame after frame); the caller's own process is left as it was (workers=1 runs here)."""
+    import kitti_affordance.ranging.prepare as prep
+
+    marks = tmp_path / "marks"
+    marks.mkdir()
+
+    def mark() -> bool:
+        (marks / str(os.getpid())).touch()
+        return True
+
+    monkeypatch.setattr(prep, "keep_freed_memory", mark)
+    prepare_kitti(kitti_copy, tmp_path / "one", workers=1, progress=False)
+    assert not list(marks.iterdir())
+    prepare_kitti(kitti_copy, tmp_path / "two", workers=2, progress=False)
+    pids = {int(p.name) for p in marks.iterdir()}
+    assert len(pids) == 2 and os.getpid() not in pids
+    assert _outputs(tmp_path / "two") == _outputs(tmp_path / "one")
