@@ -15,6 +15,7 @@ Memory stays at a few frames per process whatever the number of frames.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import logging
@@ -220,6 +221,7 @@ def _lidar_of(frame: KittiFrame, objects: list, cfg: PrepareConfig
 _IMG_BYTES = INPUT_H * INPUT_W * 3
 
 
+@functools.lru_cache(maxsize=64)
 def _npy_header(n_images: int) -> bytes:
     """The ``.npy`` (format 1.0) header of an n×150×497×3 uint8 array, as ``np.save`` writes it."""
     buf = io.BytesIO()

@@ -107,7 +107,7 @@ def test_warm_up_leaves_nothing_to_compile_for_a_real_frame():
     from kitti_affordance.ranging import area_resize
     from kitti_affordance.ranging.prepare import PrepareConfig, process_frame
 
-    kernels = [lidar._velo_bounds, lidar._scan_pass, lidar._ransac_plane, lidar._scatter, lidar._within,
+    kernels = [lidar._velo_bounds, lidar._scan_pass, lidar._ransac_plane, lidar._refit_plane, lidar._scatter, lidar._within,
                area_resize._resize_area]
     lidar.warm_up_kernels()
     area_resize.warm_up()
