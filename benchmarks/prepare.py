@@ -13,8 +13,10 @@ fresh Python process that imports the package, then times ``prepare_kitti(root, 
 workers=…)`` (imports excluded, as in the floor); ``--old-rev`` runs the same call from that
 git revision's package (``git archive`` into a temporary folder). The floor (``cv2.imread`` of every image prepare reads —
 ``image_2`` of every frame, ``image_3`` of the frames of a training split, from prepare's own
-split plan —, ``np.fromfile`` of every ``.bin``, the same forked workers, warm page cache) is
-measured before each prepare. Before any timing, each tree prepares a 4-frame folder once,
+split plan —, ``np.fromfile`` of every ``.bin``, the same forked workers with the same malloc setting, warm page cache) is
+measured before each prepare; with ``--repeats`` above 1 the trees alternate which runs first
+(old, new, new, old, …): at 7,481 frames the second tree's floor came out 11–14 % under the
+first's in both runs of 2026-12-17 12:11–12:27 (it follows the first tree's 4.7 GB of writes). Before any timing, each tree prepares a 4-frame folder once,
 untimed: numba compiles its kernels into the tree's ``__pycache__`` (an unpacked ``--old-rev``
 has none), so no tree is timed compiling.
 
@@ -42,6 +44,7 @@ import cv2
 import numpy as np
 
 from kitti_affordance.core.resources import kitti_sample_root
+from kitti_affordance.core.workers import keep_freed_memory
 from kitti_affordance.kitti.layout import plan_splits
 from kitti_affordance.ranging.prepare import PrepareConfig, augmented_frames
 
@@ -99,10 +102,11 @@ def floor_tasks(split_dir: Path) -> list[tuple[Path, ...]]:
 
 def floor(tasks: list[tuple[Path, ...]], workers: int) -> float:
     """Frames/s of decoding the images and reading the .bin of every task over ``workers``
-    forked processes."""
+    forked processes, whose malloc keeps freed memory as prepare's workers do
+    (:func:`~kitti_affordance.core.workers.keep_freed_memory`; 3 % less floor CPU on 1,000 frames)."""
     t0 = time.perf_counter()
     if workers > 1:
-        with mp.get_context("fork").Pool(workers) as pool:
+        with mp.get_context("fork").Pool(workers, initializer=keep_freed_memory) as pool:
             list(pool.imap_unordered(_floor_one, tasks, chunksize=4))
     else:
         list(map(_floor_one, tasks))
@@ -202,8 +206,9 @@ def main() -> None:
         print(f"frames={n} workers={args.workers}: image_2 {n}, image_3 {n_image_3} (those prepare reads), velodyne "
               f"{sum(p.suffix == '.bin' for t in tasks for p in t)}")
         best: dict[str, tuple] = {}
-        for r in range(args.repeats):  # the trees interleaved, so that the VM's drift reaches both alike
-            for name, tree in trees.items():
+        for r in range(args.repeats):  # the trees interleaved, so that the VM's drift reaches both alike,
+            # in ABBA order: the tree that runs second follows the other's 5 GB of writes, every other repeat
+            for name, tree in (list(trees.items()) if r % 2 == 0 else list(trees.items())[::-1]):
                 f_fps = floor(tasks, args.workers)
                 res = run_prepare(tree, root, tmp / f"out_{name}_{r}", args.workers)
                 # gone before the next run: a kept 5 GB output would push the inputs out of the page cache
