@@ -206,6 +206,7 @@ def main() -> None:
         print(f"frames={n} workers={args.workers}: image_2 {n}, image_3 {n_image_3} (those prepare reads), velodyne "
               f"{sum(p.suffix == '.bin' for t in tasks for p in t)}")
         best: dict[str, tuple] = {}
+        ratios: dict[str, list[float]] = {name: [] for name in trees}
         for r in range(args.repeats):  # the trees interleaved, so that the VM's drift reaches both alike,
             # in ABBA order: the tree that runs second follows the other's 5 GB of writes, every other repeat
             for name, tree in (list(trees.items()) if r % 2 == 0 else list(trees.items())[::-1]):
@@ -216,6 +217,7 @@ def main() -> None:
                 p_fps = n / res["seconds"]
                 print(f"  repeat {r} {name}: floor {f_fps:.1f} frames/s, prepare_kitti {p_fps:.1f} frames/s, "
                       f"ratio {f_fps / p_fps:.2f}x", flush=True)
+                ratios[name].append(f_fps / p_fps)
                 if name not in best or f_fps / p_fps < best[name][0]:
                     best[name] = (f_fps / p_fps, f_fps, p_fps, res)
         for name, (ratio, f_fps, p_fps, res) in best.items():
@@ -223,6 +225,9 @@ def main() -> None:
                   f"({res['seconds']:.2f} s; process with imports {res['process_s']:.2f} s), "
                   f"ratio {ratio:5.2f}x (aim <= 1.3x); peak RssAnon {res['anon_sum']:7.1f} MB all processes, "
                   f"{res['anon_max']:7.1f} MB largest; peak VmRSS {res['rss_sum']:7.1f} MB all")
+            if args.repeats > 1:
+                print(f"{name:>4}: ratio over the {args.repeats} repeats: median {np.median(ratios[name]):.2f}x "
+                      f"({min(ratios[name]):.2f}-{max(ratios[name]):.2f}x); the line above is the best repeat")
 
 
 if __name__ == "__main__":
