@@ -15,7 +15,6 @@ Memory stays at a few frames per process whatever the number of frames.
 
 from __future__ import annotations
 
-import functools
 import io
 import json
 import logging
@@ -221,7 +220,6 @@ def _lidar_of(frame: KittiFrame, objects: list, cfg: PrepareConfig
 _IMG_BYTES = INPUT_H * INPUT_W * 3
 
 
-@functools.lru_cache(maxsize=64)
 def _npy_header(n_images: int) -> bytes:
     """The ``.npy`` (format 1.0) header of an n×150×497×3 uint8 array, as ``np.save`` writes it."""
     buf = io.BytesIO()
@@ -233,12 +231,18 @@ def _npy_header(n_images: int) -> bytes:
 @dataclass(frozen=True)
 class _Slots:
     """Where each frame's images go: per (range, split) array, the first row of every member
-    frame (splits in order, 1 image per camera), the rows in all and the partial file."""
+    frame (splits in order, 1 image per camera), the rows in all, the length of its ``.npy``
+    header and the partial file."""
 
     first_row: dict[tuple[str, str], dict[str, int]]
     rows: dict[tuple[str, str], int]
+    header_len: dict[tuple[str, str], int]
     n_images: dict[str, int]
     part: dict[tuple[str, str], Path]
+
+    def offset(self, key: tuple[str, str], frame_id: str) -> int:
+        """Byte offset of ``frame_id``'s first image in the partial array of ``key``."""
+        return self.header_len[key] + self.first_row[key][frame_id] * _IMG_BYTES
 
 
 def _plan_slots(out: Path, sets: dict[str, list[str]], augment_of: dict[str, bool],
@@ -247,7 +251,7 @@ def _plan_slots(out: Path, sets: dict[str, list[str]], augment_of: dict[str, boo
     image per camera (image_3 too when it is augmented, ``use_image_3`` and the file exists)."""
     n_images = {f: 1 + int(aug and cfg.use_image_3 and folder_of[f].frame(f).has_image_3)
                 for f, aug in augment_of.items()}
-    first_row, rows, part = {}, {}, {}
+    first_row, rows, header_len, part = {}, {}, {}, {}
     for sname, members in sets.items():
         for rname in RANGES:
             key = (rname, sname)
@@ -255,7 +259,8 @@ def _plan_slots(out: Path, sets: dict[str, list[str]], augment_of: dict[str, boo
             for f in members:
                 first_row[key][f], row = row, row + n_images[f]
             rows[key], part[key] = row, out / ".cache" / f"{rname}_{sname}.npy.part"
-    return _Slots(first_row, rows, n_images, part)
+            header_len[key] = len(_npy_header(row))
+    return _Slots(first_row, rows, header_len, n_images, part)
 
 
 def _final_npy(part: Path) -> Path:
@@ -271,7 +276,7 @@ def _open_parts(slots: _Slots, resuming: bool) -> dict[tuple[str, str], int]:
         if resuming and not path.is_file() and _final_npy(path).is_file():
             continue  # moved by a run killed while assembling (a resumed run had all its parts)
         header = _npy_header(slots.rows[key])
-        size = len(header) + slots.rows[key] * _IMG_BYTES
+        size = slots.header_len[key] + slots.rows[key] * _IMG_BYTES
         fresh = not (path.is_file() and path.stat().st_size == size)
         try:
             fd = os.open(path, os.O_RDWR | os.O_CREAT | (os.O_TRUNC if fresh else 0), 0o644)
@@ -295,12 +300,10 @@ def _finish_array(slots: _Slots, key: tuple[str, str], frames: list[str], fd: in
         os.replace(slots.part[key], npy)
         return
     n = sum(slots.n_images[f] for f in frames)
-    header_len = len(_npy_header(slots.rows[key]))
     with atomic_path(npy) as tmp, open(tmp, "wb") as fh:
         fh.write(_npy_header(n))
         for f in frames:  # one frame's images at a time: memory stays bounded
-            size = slots.n_images[f] * _IMG_BYTES
-            fh.write(os.pread(fd, size, header_len + slots.first_row[key][f] * _IMG_BYTES))
+            fh.write(os.pread(fd, slots.n_images[f] * _IMG_BYTES, slots.offset(key, f)))
     os.close(fd)
     slots.part[key].unlink()
 
@@ -365,9 +368,8 @@ def _work(task: tuple[str, bool, list[tuple[str, str]]]) -> str:
         images = res["samples"][rname]["images"]
         if len(images) != slots.n_images[frame_id]:  # the plan and the frame disagree: a bug, not input
             raise RuntimeError(f"frame {frame_id}: {len(images)} images, {slots.n_images[frame_id]} planned")
-        header_len = len(_npy_header(slots.rows[(rname, sname)]))
-        offset = header_len + slots.first_row[(rname, sname)][frame_id] * _IMG_BYTES
-        os.pwrite(_W["fds"][(rname, sname)], np.ascontiguousarray(images), offset)  # the array's own buffer
+        os.pwrite(_W["fds"][(rname, sname)], np.ascontiguousarray(images),  # the array's own buffer
+                  slots.offset((rname, sname), frame_id))
     small = {k: v for k, v in res.items() if k != "samples"}
     small["meta"] = {r: res["samples"][r]["meta"].tolist() for r in RANGES}
     return json.dumps({"frame_id": frame_id, "res": small}) + "\n"
