@@ -142,6 +142,7 @@ def test_one_pass_gives_the_separate_functions_results():
     ``fit_ground_plane`` run apart, on the three real frames; its counts equal numpy's exact
     test of every point (``points_in_boxes`` on the whole scan: no compiled pass, no bounds
     prefilter), and its plane lies about the cameras' 1.65 m below."""
+    from kitti_affordance.kitti.labels import boxes_array
     from kitti_affordance.kitti.lidar import counts_and_ground_plane, points_in_boxes
 
     for frame in ("000000", "000001", "000002"):
@@ -151,7 +152,7 @@ def test_one_pass_gives_the_separate_functions_results():
         counts, abcd, inliers = counts_and_ground_plane(pts, objs, calib, iterations=50)
         assert counts.tolist() == count_points_in_boxes(pts, objs, calib).tolist()
         keep = [i for i, o in enumerate(objs) if not o.is_dontcare]
-        boxes = np.array([[objs[i].h, objs[i].w, objs[i].l, objs[i].x, objs[i].y, objs[i].z, objs[i].ry] for i in keep])
+        boxes = boxes_array([objs[i] for i in keep])  # checked by hand in test_labels
         reference = points_in_boxes(calib.velo_to_rect(pts[:, :3]), boxes).sum(axis=0)
         assert counts[keep].tolist() == reference.tolist() and counts.sum() == reference.sum() > 0
         assert abcd[1] < -0.99 and abcd[3] == pytest.approx(1.65, abs=0.12)
