@@ -52,6 +52,6 @@ def keep_freed_memory(mmap_threshold: int = 256 << 20, trim_threshold: int = 1 <
         mallopt = libc.mallopt
     except (OSError, AttributeError):
         return False
-    return all(mallopt(p, v) == 1 for p, v in ((_M_MMAP_THRESHOLD, mmap_threshold),
-                                                (_M_TRIM_THRESHOLD, trim_threshold),
-                                                (_M_TOP_PAD, top_pad)))
+    done = [mallopt(p, v) == 1 for p, v in ((_M_MMAP_THRESHOLD, mmap_threshold),
+                                             (_M_TRIM_THRESHOLD, trim_threshold), (_M_TOP_PAD, top_pad))]
+    return all(done)  # each one tried: a refused setting does not leave the others unset
