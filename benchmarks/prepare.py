@@ -15,8 +15,9 @@ git revision's package (``git archive`` into a temporary folder). The floor (``c
 ``image_2`` of every frame, ``image_3`` of the frames of a training split, from prepare's own
 split plan —, ``np.fromfile`` of every ``.bin``, the same forked workers with the same malloc setting, warm page cache) is
 measured before each prepare; with ``--repeats`` above 1 the trees alternate which runs first
-(old, new, new, old, …): at 7,481 frames the second tree's floor came out 11–14 % under the
-first's in both runs of 2026-12-17 12:11–12:27 (it follows the first tree's 4.7 GB of writes). Before any timing, each tree prepares a 4-frame folder once,
+(old, new, new, old, …): at 7,481 frames the second tree's floor came out 11.6 % and 14.0 % under
+the first's in the two AB runs of 2026-12-17 (12:11, 12:18; it runs after the first tree's 4.7 GB
+of writes, the likely cause, not measured). Before any timing, each tree prepares a 4-frame folder once,
 untimed: numba compiles its kernels into the tree's ``__pycache__`` (an unpacked ``--old-rev``
 has none), so no tree is timed compiling.
 
@@ -103,7 +104,7 @@ def floor_tasks(split_dir: Path) -> list[tuple[Path, ...]]:
 def floor(tasks: list[tuple[Path, ...]], workers: int) -> float:
     """Frames/s of decoding the images and reading the .bin of every task over ``workers``
     forked processes, whose malloc keeps freed memory as prepare's workers do
-    (:func:`~kitti_affordance.core.workers.keep_freed_memory`; 3 % less floor CPU on 1,000 frames)."""
+    (:func:`~kitti_affordance.core.workers.keep_freed_memory`; ≈ 4 % less floor CPU on 1,000 frames)."""
     t0 = time.perf_counter()
     if workers > 1:
         with mp.get_context("fork").Pool(workers, initializer=keep_freed_memory) as pool:
