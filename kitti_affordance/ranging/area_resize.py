@@ -109,21 +109,29 @@ def _resize_area(src, yi, yw, xi, xw, out):
     return out
 
 
-def resize_area(img: np.ndarray, size_wh: tuple[int, int]) -> np.ndarray:
+def resize_area(img: np.ndarray, size_wh: tuple[int, int], out: np.ndarray | None = None) -> np.ndarray:
     """``img`` (H×W×C or H×W uint8) area-averaged to ``size_wh = (width, height)``; the same
     weights as ``cv2.resize(img, size_wh, interpolation=cv2.INTER_AREA)`` (module docstring).
     OpenCV itself serves an axis that grows (area interpolation is a downscale) and integer
-    scales on both axes (its fast integer path, which rounds halves up)."""
+    scales on both axes (its fast integer path, which rounds halves up). ``out``: a
+    C-contiguous array of the result's shape and dtype to write into (e.g. a row of a batch)."""
     out_w, out_h = size_wh
     h, w = img.shape[:2]
     if img.dtype != np.uint8 or out_w > w or out_h > h or (w % out_w == 0 and h % out_h == 0):
-        return cv2.resize(img, (out_w, out_h), interpolation=cv2.INTER_AREA)
+        res = cv2.resize(img, (out_w, out_h), interpolation=cv2.INTER_AREA)
+        if out is None:
+            return res
+        out[...] = res
+        return out
     src = np.ascontiguousarray(img if img.ndim == 3 else img[:, :, None])
     yi, yw = area_taps(h, out_h)
     xi, xw = area_taps(w, out_w)
-    out = np.empty((out_h, out_w, src.shape[2]), np.uint8)
-    _resize_area(src, yi, yw, xi, xw, out)
-    return out if img.ndim == 3 else out[:, :, 0]
+    want = (out_h, out_w) + img.shape[2:]
+    if out is not None and (out.shape != want or out.dtype != np.uint8 or not out.flags.c_contiguous):
+        raise ValueError(f"out: expected a C-contiguous uint8 array of shape {want}, got {out.dtype} {out.shape}")
+    res = np.empty(want, np.uint8) if out is None else out
+    _resize_area(src, yi, yw, xi, xw, res if img.ndim == 3 else res[:, :, None])
+    return res
 
 
 def warm_up() -> None:

@@ -83,21 +83,25 @@ class PrepareConfig:
 
 
 # ----------------------------------------------------------------------------- net inputs
-def near_input(rgb: np.ndarray) -> np.ndarray:
+def near_input(rgb: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Near-range net input: the whole image resized to 497×150 (area interpolation: OpenCV's
-    ``INTER_AREA`` weights, :mod:`~kitti_affordance.ranging.area_resize`), uint8 RGB."""
-    return area_resize.resize_area(rgb, (INPUT_W, INPUT_H))
+    ``INTER_AREA`` weights, :mod:`~kitti_affordance.ranging.area_resize`), uint8 RGB; written
+    into ``out`` (150×497×3 uint8, C-contiguous) when given."""
+    return area_resize.resize_area(rgb, (INPUT_W, INPUT_H), out)
 
 
-def far_input(rgb: np.ndarray) -> np.ndarray:
+def far_input(rgb: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """Far-range net input: the 497×150 crop at native resolution centred on the image centre
-    (zero-padded where the image is smaller)."""
+    (zero-padded where the image is smaller); written into ``out`` (150×497×3 uint8) when given."""
     h, w = rgb.shape[:2]
     x0 = int(round(w / 2 - INPUT_W / 2))
     y0 = int(round(h / 2 - INPUT_H / 2))
-    out = np.zeros((INPUT_H, INPUT_W, 3), dtype=np.uint8)
     sx0, sy0 = max(x0, 0), max(y0, 0)
     sx1, sy1 = min(x0 + INPUT_W, w), min(y0 + INPUT_H, h)
+    if out is None:
+        out = np.zeros((INPUT_H, INPUT_W, 3), dtype=np.uint8)
+    elif (sx1 - sx0, sy1 - sy0) != (INPUT_W, INPUT_H):
+        out[...] = 0  # padding around a smaller image
     out[sy0 - y0:sy1 - y0, sx0 - x0:sx1 - x0] = rgb[sy0:sy1, sx0:sx1]
     return out
 
@@ -161,14 +165,14 @@ def _net_inputs(frame: KittiFrame, cams: list[int]) -> tuple[dict[str, np.ndarra
     each image's width. Each image is cut into its inputs as soon as it is decoded, while it is
     still in the CPU's cache (not after the next image and the scan have pushed it out), and not
     kept on the frame."""
-    per_range: dict[str, list[np.ndarray]] = {rname: [] for rname in RANGES}
+    per_range = {rname: np.empty((len(cams), INPUT_H, INPUT_W, 3), np.uint8) for rname in RANGES}
     widths = []
-    for cam in cams:
+    for i, cam in enumerate(cams):
         img = read_image(frame.paths.image_2 if cam == 2 else frame.paths.image_3)
         widths.append(img.shape[1])
         for rname in RANGES:
-            per_range[rname].append(INPUT_FUNCS[rname](img))
-    return {rname: np.stack(v) for rname, v in per_range.items()}, widths
+            INPUT_FUNCS[rname](img, per_range[rname][i])  # straight into the frame's batch
+    return per_range, widths
 
 
 def sample_meta(ref_veh: np.ndarray, calib: Calibration, cams: list[tuple[int, int]], augment: bool,

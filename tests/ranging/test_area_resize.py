@@ -61,3 +61,23 @@ def test_smooth_image_agrees_with_opencv_exactly_almost_everywhere():
 def test_integer_scales_and_upscales_are_opencv_s(size):
     img = np.random.default_rng(1).integers(0, 256, (64, 128, 3), dtype=np.uint8)
     np.testing.assert_array_equal(resize_area(img, size), cv2.resize(img, size, interpolation=cv2.INTER_AREA))
+
+
+def test_out_is_written_in_place_and_checked():
+    # the ramp of test_a_ramp_resized_by_hand into a row of a 2-image batch filled with 7s
+    y, x = np.mgrid[0:5, 0:5]
+    img = np.repeat((10 * y + x).astype(np.uint8)[:, :, None], 3, axis=2)
+    batch = np.full((2, 2, 2, 3), 7, np.uint8)
+    got = resize_area(img, (2, 2), out=batch[1])
+    assert np.shares_memory(got, batch)
+    np.testing.assert_array_equal(batch[1, :, :, 1], [[9, 11], [33, 35]])  # 8.8, 11.2, 32.8, 35.2 rounded
+    assert (batch[0] == 7).all()  # the other row untouched
+    one = np.zeros((2, 2), np.uint8)
+    resize_area(img[:, :, 0], (2, 2), out=one)  # one channel
+    np.testing.assert_array_equal(one, [[9, 11], [33, 35]])
+    big = np.random.default_rng(3).integers(0, 256, (64, 128, 3), dtype=np.uint8)
+    up = np.zeros((400, 600, 3), np.uint8)
+    resize_area(big, (600, 400), out=up)  # OpenCV's path (an upscale) fills it too
+    np.testing.assert_array_equal(up, cv2.resize(big, (600, 400), interpolation=cv2.INTER_AREA))
+    with pytest.raises(ValueError, match="shape"):
+        resize_area(img, (2, 2), out=np.zeros((3, 2, 3), np.uint8))

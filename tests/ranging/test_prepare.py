@@ -53,6 +53,23 @@ def test_net_inputs_shapes_and_crop():
     assert near_input(img).shape == (150, 497, 3)
 
 
+def test_net_inputs_into_a_batch_row_pad_a_small_image_with_zeros():
+    # a 100×300 image is smaller than the 150×497 crop: it sits at rows 25..124, columns 98..397
+    # (x0 = round(150 − 248.5) = −98, y0 = round(50 − 75) = −25); the rest of the row is 0
+    # whatever the batch held before
+    img = np.full((100, 300, 3), 200, np.uint8)
+    batch = np.full((2, 150, 497, 3), 9, np.uint8)
+    far_input(img, batch[0])
+    assert (batch[0, 25:125, 98:398] == 200).all()
+    assert batch[0].sum() == 100 * 300 * 3 * 200
+    assert (batch[1] == 9).all()
+    full = np.random.default_rng(0).integers(0, 256, (375, 1242, 3), dtype=np.uint8)
+    far_input(full, batch[1])
+    np.testing.assert_array_equal(batch[1], full[112:262, 372:869])  # y0 = round(187.5 − 75) = 112
+    near_input(full, batch[0])
+    np.testing.assert_array_equal(batch[0], near_input(full))
+
+
 def make_scene_set(root: Path, frames: dict[str, list[str]], splits: dict[str, list[str]] | None = None,
                    image_3: bool = True) -> Path:
     """A KITTI folder with the simple calib, grey images and the given label lines."""
