@@ -26,7 +26,14 @@ from kitti_affordance.core.fileio import write_csv, write_json, write_report
 from kitti_affordance.core.indicators import NAMES
 from kitti_affordance.core.progress import progress_bar
 from kitti_affordance.driving.nets import load_affordance_checkpoint, read_driving_set
-from kitti_affordance.eval.table1 import format_header, format_row, table_mae
+from kitti_affordance.eval.table1 import (
+    CLOSE_GAP_M,
+    error_breakdown,
+    format_breakdown,
+    format_header,
+    format_row,
+    table_mae,
+)
 
 log = logging.getLogger(__name__)
 
@@ -45,8 +52,13 @@ def predict_indicators(predictor: Any, images: np.ndarray, rows: np.ndarray, bat
 def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Path | None = None,
                         split: str = "test", batch_size: int = 64, device: str | None = None,
                         method: str = "ConvNet", progress: bool = True) -> dict[str, Any]:
-    """Table 1 row of ``checkpoint`` on split ``split`` of ``data``; prints header + row, writes
-    ``table1.json``, ``predictions.csv`` and ``report.json`` into ``out`` when given."""
+    """Table 1 row of ``checkpoint`` on split ``split`` of ``data``; prints header + row and where
+    the error is (:func:`~kitti_affordance.eval.table1.error_breakdown`), writes ``table1.json``,
+    ``error_breakdown.json``, ``predictions.csv`` and ``report.json`` into ``out`` when given.
+
+    Returns ``{"method", "split", "n_samples", "mae", "breakdown", "table", "checkpoint", "data"}``:
+    ``mae`` per indicator ``{"mae", "n"}``, ``breakdown`` per indicator the keys of
+    :func:`~kitti_affordance.eval.table1.error_breakdown`, ``table`` the printed Table 1 lines."""
     t0 = time.time()
     images, labels = read_driving_set(data)
     rows = np.flatnonzero(labels["split"].to_numpy() == split)
@@ -58,23 +70,26 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
         raise BadInput(checkpoint, f"is a {task} checkpoint; --affordance needs an affordance one")
     pred = predict_indicators(predictor, images, rows, batch_size, progress)
     truth = labels[list(NAMES)].to_numpy(np.float64)[rows]
-    mae = table_mae(pred, truth)
+    mae, breakdown = table_mae(pred, truth), error_breakdown(pred, truth)
     lines = [format_header(NAMES), format_row(method, mae)]
-    result = {"method": method, "split": split, "n_samples": int(len(rows)), "mae": mae,
+    result = {"method": method, "split": split, "n_samples": int(len(rows)), "mae": mae, "breakdown": breakdown,
               "table": lines, "checkpoint": str(checkpoint), "data": str(data)}
     if out is not None:
         out = Path(out)
-        write_json(out / "table1.json", result)
+        write_json(out / "table1.json", {k: v for k, v in result.items() if k != "breakdown"})
+        write_json(out / "error_breakdown.json", {"split": split, "n_samples": int(len(rows)),
+                                                   "close_gap_m": CLOSE_GAP_M, "indicators": breakdown})
         pred_df = pd.DataFrame(pred, columns=list(NAMES))
         pred_df.insert(0, "row", rows)
         write_csv(out / "predictions.csv", pred_df)
         write_report(out, {"command": "evaluate", "mode": "affordance",
                            "inputs": {"checkpoint": str(checkpoint), "data": str(data)},
-                           "outputs": [str(out / "table1.json"), str(out / "predictions.csv")],
+                           "outputs": [str(out / n) for n in ("table1.json", "error_breakdown.json", "predictions.csv")],
                            "did": f"estimated the 13 indicators on {len(rows)} {split} samples; "
                                   f"MAE over active true values (dist_*: true gap in [2, 50] m)",
                            "skipped": [], "seconds": round(time.time() - t0, 2)})
-    for line in lines:
+    for line in lines + ["", f"where the error is ({split}; missed: active truth read as inactive, "
+                                 f"close_bias: true gap <= {CLOSE_GAP_M:g} m)"] + format_breakdown(breakdown):
         print(line)
     log.info("affordance Table 1 on %d %s samples in %.1f s", len(rows), split, time.time() - t0)
     return result

@@ -13,6 +13,17 @@ from kitti_affordance.core.indicators import INDEX, NAMES, active_mask
 SHORT = {n: n.replace("toMarking_", "to_") for n in NAMES}
 DIST_SCORED_M = (2.0, 50.0)
 """True distances (m) over which a ``dist_*`` indicator is scored (the paper's Table 1)."""
+CLOSE_GAP_M = 15.0
+"""True gaps (m) at or under which :func:`error_breakdown` reports a ``dist_*`` bias apart."""
+
+
+def _scored(truth: np.ndarray, act: np.ndarray, n: str) -> np.ndarray:
+    """Samples on which indicator ``n`` is scored: true value active (``dist_*``: in [2, 50] m)."""
+    j = INDEX[n]
+    keep = act[:, j].copy()
+    if n.startswith("dist_"):
+        keep &= (truth[:, j] >= DIST_SCORED_M[0]) & (truth[:, j] <= DIST_SCORED_M[1])
+    return keep
 
 
 def table_mae(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] = NAMES) -> dict[str, dict[str, float]]:
@@ -22,13 +33,65 @@ def table_mae(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] = NAME
     act = active_mask(truth)
     out = {}
     for n in names:
-        j = INDEX[n]
-        keep = act[:, j].copy()
-        if n.startswith("dist_"):
-            keep &= (truth[:, j] >= DIST_SCORED_M[0]) & (truth[:, j] <= DIST_SCORED_M[1])
+        j, keep = INDEX[n], _scored(truth, act, n)
         err = np.abs(pred[keep, j] - truth[keep, j])
         out[n] = {"mae": float(err.mean()) if len(err) else None, "n": int(keep.sum())}
     return out
+
+
+def _mean(x: np.ndarray) -> float | None:
+    return float(x.mean()) if len(x) else None
+
+
+def error_breakdown(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] = NAMES) -> dict[str, dict]:
+    """Where each indicator's Table 1 error comes from (N×13 physical arrays; rad / m).
+
+    Over the samples :func:`table_mae` scores, per indicator:
+
+    - ``n``, ``mae``, ``median`` (of the absolute errors), ``bias`` (mean of estimate − truth);
+    - ``missed``: the share of them whose estimate decodes as *inactive*
+      (:func:`~kitti_affordance.core.indicators.active_mask`: the net says "no marking / no car"
+      where there is one), ``missed_error_share`` the share of the summed error they give and
+      ``mae_read_active`` the MAE of the others;
+    - ``false_active``: of the samples whose true value is inactive (``n_inactive``), the share
+      read as active (not in Table 1, but the controller acts on them);
+    - ``dist_*`` only: ``close_n`` and ``close_bias``, the scored samples with a true gap
+      ≤ :data:`CLOSE_GAP_M` and their mean estimate − truth (a gap read long there is a late brake).
+
+    Shares and means are None where they have no samples."""
+    pred, truth = np.asarray(pred, np.float64), np.asarray(truth, np.float64)
+    act_true, act_pred = active_mask(truth), active_mask(pred)
+    out: dict[str, dict] = {}
+    for n in names:
+        j, keep = INDEX[n], _scored(truth, act_true, n)
+        signed = pred[keep, j] - truth[keep, j]
+        err, missed = np.abs(signed), ~act_pred[keep, j]
+        inactive = ~act_true[:, j]
+        row = {"n": int(keep.sum()), "mae": _mean(err), "median": float(np.median(err)) if len(err) else None,
+               "bias": _mean(signed), "missed": _mean(missed),
+               "missed_error_share": float(err[missed].sum() / err.sum()) if err.sum() > 0 else None,
+               "mae_read_active": _mean(err[~missed]), "n_inactive": int(inactive.sum()),
+               "false_active": _mean(act_pred[inactive, j])}
+        if n.startswith("dist_"):
+            close = truth[keep, j] <= CLOSE_GAP_M
+            row.update(close_n=int(close.sum()), close_bias=_mean(signed[close]))
+        out[n] = row
+    return out
+
+
+def format_breakdown(rows: dict[str, dict]) -> list[str]:
+    """:func:`error_breakdown` as text lines, one per indicator (shares in %)."""
+    def f(v: float | None, fmt: str, scale: float = 1.0) -> str:
+        return "–" if v is None else format(scale * v, fmt)
+
+    lines = [f"{'indicator':<9} {'n':>6} {'mae':>7} {'median':>7} {'bias':>7} {'missed%':>7} "
+             f"{'err%':>6} {'mae_act':>7} {'false%':>6} {'close_bias':>10}"]
+    for n, r in rows.items():
+        lines.append(f"{SHORT[n]:<9} {r['n']:>6} {f(r['mae'], '.3f'):>7} {f(r['median'], '.3f'):>7} "
+                     f"{f(r['bias'], '+.3f'):>7} {f(r['missed'], '.1f', 100):>7} {f(r['missed_error_share'], '.1f', 100):>6} "
+                     f"{f(r['mae_read_active'], '.3f'):>7} {f(r['false_active'], '.1f', 100):>6} "
+                     f"{f(r.get('close_bias'), '+.3f'):>10}")
+    return lines
 
 
 def format_row(method: str, mae: dict[str, dict[str, float]]) -> str:

@@ -67,6 +67,22 @@ def test_table1_row_by_hand(case, tmp_path, capsys):
     assert json.loads((out / "report.json").read_text())["mode"] == "affordance"
 
 
+def test_where_the_error_is_written_beside_table1(case, tmp_path, capsys):
+    data, ckpt = case
+    out = tmp_path / "eval"
+    assert main(["--affordance", str(ckpt), "--data", str(data), "--out", str(out)]) == 0
+    assert "where the error is (test" in capsys.readouterr().out
+    got = json.loads((out / "error_breakdown.json").read_text())
+    assert got["split"] == "test" and got["n_samples"] == 3
+    rr = got["indicators"]["dist_RR"]
+    # scored on b only (10 m, read 30: +20, a close gap); c's 75 m (no car) is read 30 m: active
+    assert rr["n"] == 1 and rr["bias"] == pytest.approx(20.0, abs=1e-3) and rr["missed"] == 0.0
+    assert rr["close_n"] == 1 and rr["close_bias"] == pytest.approx(20.0, abs=1e-3)
+    assert rr["n_inactive"] == 1 and rr["false_active"] == 1.0
+    mm = got["indicators"]["dist_MM"]  # a 25 m and b 40 m, both read 20 m: none close
+    assert mm["bias"] == pytest.approx(-12.5, abs=1e-3) and mm["close_n"] == 0 and mm["close_bias"] is None
+
+
 def test_reflex_checkpoint_and_missing_data_are_one_line_errors(case, tmp_path, capsys):
     data, _ = case
     spec = AffordanceSpec(task="reflex", model="small", width=0.25)

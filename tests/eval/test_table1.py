@@ -1,0 +1,65 @@
+"""Table 1 scoring's breakdown (where the error is), worked by hand on five samples."""
+
+import numpy as np
+import pytest
+
+from kitti_affordance.core.indicators import INDEX, NAMES
+from kitti_affordance.eval.table1 import error_breakdown, format_breakdown, table_mae
+
+
+def _five_samples():
+    # every indicator equal to a value it is active at, in estimate and truth, except two columns
+    base = np.array([0.0, -5.5, -1.9, 1.7, 5.3, 30.0, 30.0, 30.0, -4.0, 0.0, 4.0, 30.0, 30.0])
+    truth, pred = np.tile(base, (5, 1)), np.tile(base, (5, 1))
+    # toMarking_L: active while > -6.1 (sentinel -7); samples 0-2 active, 3-4 inactive
+    truth[:, INDEX["toMarking_L"]] = [-3.0, -2.0, -4.0, -7.0, -7.0]
+    pred[:, INDEX["toMarking_L"]] = [-3.5, -6.5, -4.2, -7.0, -5.0]
+    # dist_MM: active while < 67.5; 60 m is active but outside the scored [2, 50] m
+    truth[:, INDEX["dist_MM"]] = [10.0, 40.0, 60.0, 75.0, 12.0]
+    pred[:, INDEX["dist_MM"]] = [14.0, 38.0, 50.0, 70.0, 75.0]
+    return pred, truth
+
+
+def test_breakdown_of_an_on_marking_offset_by_hand():
+    pred, truth = _five_samples()
+    r = error_breakdown(pred, truth)["toMarking_L"]
+    # scored: samples 0, 1, 2 with errors 0.5, 4.5, 0.2 (estimates all under the truth)
+    assert r["n"] == 3
+    assert r["mae"] == pytest.approx(5.2 / 3)
+    assert r["median"] == pytest.approx(0.5)
+    assert r["bias"] == pytest.approx(-5.2 / 3)
+    # sample 1 is read -6.5 <= -6.1: "no marking" where there is one, 4.5 of the 5.2 summed error
+    assert r["missed"] == pytest.approx(1 / 3)
+    assert r["missed_error_share"] == pytest.approx(4.5 / 5.2)
+    assert r["mae_read_active"] == pytest.approx(0.35)
+    # of the two inactive truths, sample 4 is read active (-5.0 > -6.1)
+    assert r["n_inactive"] == 2 and r["false_active"] == pytest.approx(0.5)
+    assert "close_n" not in r
+
+
+def test_breakdown_of_a_gap_by_hand():
+    pred, truth = _five_samples()
+    r = error_breakdown(pred, truth)["dist_MM"]
+    # scored: 10, 40 and 12 m (60 m lies outside [2, 50]); signed errors +4, -2, +63
+    assert r["n"] == 3
+    assert r["mae"] == pytest.approx(23.0) == table_mae(pred, truth)["dist_MM"]["mae"]
+    assert r["median"] == pytest.approx(4.0)
+    assert r["bias"] == pytest.approx(65 / 3)
+    # the 12 m car read 75 m (inactive, >= 67.5): a third of the samples, 63 of 69 m of error
+    assert r["missed"] == pytest.approx(1 / 3)
+    assert r["missed_error_share"] == pytest.approx(63 / 69)
+    assert r["mae_read_active"] == pytest.approx(3.0)
+    # the one inactive truth (75 m) is read 70 m: still inactive
+    assert r["n_inactive"] == 1 and r["false_active"] == 0.0
+    # true gaps <= 15 m: 10 m read 14 (+4), 12 m read 75 (+63)
+    assert r["close_n"] == 2 and r["close_bias"] == pytest.approx(33.5)
+
+
+def test_breakdown_without_error_or_inactive_samples_says_none():
+    pred, truth = _five_samples()
+    r = error_breakdown(pred, truth)["angle"]  # exact everywhere, always active
+    assert r["n"] == 5 and r["mae"] == 0.0 and r["missed"] == 0.0
+    assert r["missed_error_share"] is None and r["n_inactive"] == 0 and r["false_active"] is None
+    lines = format_breakdown(error_breakdown(pred, truth))
+    assert len(lines) == 1 + len(NAMES)
+    assert lines[9].split()[:6] == ["to_L", "3", "1.733", "0.500", "-1.733", "33.3"]
