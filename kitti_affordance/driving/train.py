@@ -1,7 +1,8 @@
 """Training of the affordance (13 indicators) and reflex (steering) nets on a ``collect_driving``
 set, through the generic loop :func:`kitti_affordance.training.loop.fit` (Euclidean loss on targets in
-[0.1, 0.9]). Configs: ``configs/affordance.yaml``, ``configs/affordance_small.yaml``,
-``configs/reflex.yaml``."""
+[0.1, 0.9], as the paper; ``loss: l1`` the absolute loss). Configs: ``configs/affordance.yaml``,
+``configs/affordance_small.yaml``, ``configs/reflex.yaml``; ``init_from`` starts a run from the
+weights of another checkpoint (docs/driving.md "Fine-tuning")."""
 
 from __future__ import annotations
 
@@ -16,8 +17,10 @@ import torch
 from kitti_affordance.core.config import at_least, load_config, one_of, positive, ranged
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import denormalise
+from kitti_affordance.core.zoo import is_zoo_name
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
-from kitti_affordance.training.loop import euclidean_loss, fit
+from kitti_affordance.training.checkpoints import load_checkpoint
+from kitti_affordance.training.loop import euclidean_loss, fit, l1_loss
 
 log = logging.getLogger(__name__)
 
@@ -53,6 +56,26 @@ class AffordanceTrainConfig:
     max_minutes: float = at_least(0.0, 0)
     train_split: str = "train"
     val_split: str = "val"  # best.pt is selected here; never "test" (only evaluate reads test)
+    loss: str = one_of("euclidean", "euclidean", "l1")  # euclidean (the paper's) | l1
+    init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
+
+
+LOSSES = {"euclidean": euclidean_loss, "l1": l1_loss}
+
+
+def _init_weights(net: torch.nn.Module, cfg: AffordanceTrainConfig, config_path: str | Path) -> None:
+    """Load ``cfg.init_from``'s weights into ``net`` (same kind and tensors, else :class:`BadInput`);
+    the run itself starts at iteration 0 with a fresh optimiser."""
+    src = cfg.init_from if is_zoo_name(cfg.init_from) else Path(config_path).resolve().parent / cfg.init_from
+    ckpt = load_checkpoint(src)
+    if ckpt.get("kind") != cfg.kind:
+        raise BadInput(config_path, f"init_from {cfg.init_from}: a {ckpt.get('kind')!r} checkpoint; this run trains {cfg.kind!r}")
+    try:
+        net.load_state_dict(ckpt["model"])
+    except RuntimeError:
+        raise BadInput(config_path, f"init_from {cfg.init_from}: its net's tensors differ from this config's net "
+                                    "(model, width, input_scale)") from None
+    log.info("weights from %s (its iteration %s)", cfg.init_from, ckpt.get("iteration"))
 
 
 def _metric(task: str):
@@ -82,9 +105,11 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         net = build_affordance_net(spec)
     except ValueError as err:
         raise BadInput(config_path, str(err)) from None
+    if cfg.init_from:
+        _init_weights(net, cfg, config_path)
     log.info("%s net (%s, %.2fM parameters): %d training (split %s), %d validation samples (split %s, "
              "selects best.pt)", cfg.kind, cfg.model, sum(p.numel() for p in net.parameters()) / 1e6,
              len(train_ds), cfg.train_split, len(val_ds), cfg.val_split)
-    return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, euclidean_loss, work_dir,
+    return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, LOSSES[cfg.loss], work_dir,
                resume=resume, val_metric=_metric(cfg.kind), model_spec=spec_dict(spec),
                meta={"task": cfg.kind, "data": str(Path(data_root).resolve())}, config_path=config_path)

@@ -50,6 +50,13 @@ def euclidean_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     return 0.5 * (pred.float() - target.float()).pow(2).sum(dim=1).mean()
 
 
+def l1_loss(pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Absolute loss ``1/N Σ_n ||pred_n − target_n||₁``: its minimiser is each output's
+    conditional median, where the Euclidean loss's is the mean (which mixes an uncertain
+    indicator's active values with its sentinel)."""
+    return nn.functional.l1_loss(pred.float(), target.float(), reduction="none").sum(dim=1).mean()
+
+
 def lr_at(cfg: Any, iteration: int) -> float:
     """Learning rate of ``iteration`` (0-based) under ``cfg``'s schedule and warm-up."""
     if cfg.lr_schedule == "constant":

@@ -114,6 +114,45 @@ def test_train_affordance_then_drive_convnet(collected, tmp_path):
                        "--out", str(out), "--no-progress"]) == 2
 
 
+def test_fine_tune_with_the_absolute_loss_starts_from_the_given_weights(collected, tmp_path, capsys):
+    from kitti_affordance.cli.train import main as train_main
+    from kitti_affordance.training.checkpoints import load_checkpoint
+
+    base = {"kind": "affordance", "model": "small", "width": 0.25, "input_scale": 0.5, "batch_size": 4,
+            "val_every": 1, "log_every": 1, "device": "cpu"}
+    (tmp_path / "a.yaml").write_text(yaml.safe_dump({**base, "iterations": 2}))
+    assert train_main([str(tmp_path / "a.yaml"), "--data", str(collected), "--work-dir", str(tmp_path / "a")]) == 0
+    start = load_checkpoint(tmp_path / "a" / "last.pt")["model"]
+    # lr 0: the fine-tune changes nothing, so its weights are the ones it started from (a path
+    # relative to the config's folder), and its first logged loss is the absolute loss
+    (tmp_path / "cfg").mkdir()
+    (tmp_path / "cfg" / "b.yaml").write_text(yaml.safe_dump({**base, "iterations": 1, "lr": 1e-12, "dropout": 0.0,
+                                                             "loss": "l1", "init_from": "../a/last.pt"}))
+    assert train_main([str(tmp_path / "cfg" / "b.yaml"), "--data", str(collected), "--work-dir", str(tmp_path / "b")]) == 0
+    tuned = load_checkpoint(tmp_path / "b" / "last.pt")
+    assert tuned["iteration"] == 1
+    weights = [k for k in start if "running_" not in k and "num_batches" not in k]  # BatchNorm's statistics move
+    assert len(weights) > 10
+    for k in weights:
+        assert torch.allclose(start[k].float(), tuned["model"][k].float(), atol=1e-6), k
+    # a width that does not fit the weights, or a reflex checkpoint, is one line naming the config
+    (tmp_path / "cfg" / "c.yaml").write_text(yaml.safe_dump({**base, "iterations": 1, "width": 0.5,
+                                                             "init_from": "../a/last.pt"}))
+    assert train_main([str(tmp_path / "cfg" / "c.yaml"), "--data", str(collected), "--work-dir", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "c.yaml" in err[-1] and "init_from" in err[-1]
+
+
+def test_l1_loss_by_hand():
+    from kitti_affordance.training.loop import euclidean_loss, l1_loss
+
+    pred = torch.tensor([[0.1, 0.5], [0.9, 0.2]])
+    target = torch.tensor([[0.3, 0.5], [0.4, 0.6]])
+    # |−0.2| + 0 = 0.2 and 0.5 + 0.4 = 0.9: mean 0.55; Euclidean: (0.04 + 0.41) / 2 / 2 = 0.1125
+    assert float(l1_loss(pred, target)) == pytest.approx(0.55)
+    assert float(euclidean_loss(pred, target)) == pytest.approx(0.1125)
+
+
 def test_offset_view_labels_the_turned_and_shifted_pose():
     from kitti_affordance.core.indicators import INDEX
     from kitti_affordance.driving.collect import _offset_view
