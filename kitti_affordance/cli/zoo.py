@@ -61,7 +61,7 @@ def list_zoo() -> list[str]:
     for name in zoo_names():
         card = read_card(name)
         size = card.get("size_bytes", 0) / 1e6
-        lines.append(f"zoo:{name:<12}{card['kind']:<12}{size:6.2f} MB  {_headline(card)}")
+        lines.append(f"zoo:{name:<14} {card['kind']:<12}{size:6.2f} MB  {_headline(card)}")
     return lines
 
 

@@ -3,7 +3,9 @@
 # MAE on to_LL/RR, to_L/M/R, dist_*: evaluate --affordance --split val), the mark of a squared
 # loss averaging an uncertain state's active value with its sentinel; the absolute loss's
 # minimiser is the median instead. Same data (drv50), mirror, net; a fresh Adam and cosine schedule.
-# Recorded run: docs/results.md ("Issue 17").
+# Outcome (docs/results.md, "Issue 17, third CPU step"): val Table 1 worse than C on 10 of 13 columns
+# (more on-marking states read inactive), lane keeping better on the development roads: shipped as
+# zoo:affordance_l1, for driving; zoo:affordance stays C.
 kind: affordance
 model: small
 width: 0.5
