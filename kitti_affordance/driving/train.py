@@ -2,7 +2,7 @@
 set, through the generic loop :func:`kitti_affordance.training.loop.fit` (Euclidean loss on targets in
 [0.1, 0.9], as the paper; ``loss: l1`` the absolute loss). Configs: ``configs/affordance.yaml``,
 ``configs/affordance_small.yaml``, ``configs/reflex.yaml``; ``init_from`` starts a run from the
-weights of another checkpoint (docs/driving.md "Fine-tuning")."""
+weights of another checkpoint (docs/driving.md "Loss and fine-tuning")."""
 
 from __future__ import annotations
 
