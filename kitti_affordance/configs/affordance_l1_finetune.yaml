@@ -22,4 +22,4 @@ val_max_samples: 2000
 workers: 0
 device: auto
 loss: l1
-init_from: zoo:affordance
+init_from: zoo:affordance_c32  # set C (zoo:affordance until 2026-12-18)

@@ -21,7 +21,7 @@ data:
 training:
   command: OMP_NUM_THREADS=2 train configs/affordance_l1_finetune.yaml --data drv50 --work-dir aff_l1
   config: configs/affordance_l1_finetune.yaml
-  init_from: zoo:affordance (sha256 dbaa01321d4b722d648843e04db83aff702d89d3ef9ccd175dc347f4e59142a6)
+  init_from: zoo:affordance_c32, then named zoo:affordance (sha256 dbaa01321d4b722d648843e04db83aff702d89d3ef9ccd175dc347f4e59142a6)
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing else running (20:39-20:52
     UTC)
   iterations: 7000
