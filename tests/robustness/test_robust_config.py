@@ -152,7 +152,7 @@ BUNDLED_BY_FILE = {
     "far.yaml": _RANGE, "far_small.yaml": _RANGE, "far_demo.yaml": _RANGE, "far_light.yaml": _RANGE,
     "affordance.yaml": _AFF, "affordance_small.yaml": _AFF, "affordance_light.yaml": _AFF,
     "affordance_mirror.yaml": _AFF, "affordance_mirror_32k.yaml": _AFF, "affordance_l1_finetune.yaml": _AFF,
-    "affordance_2x_data_finetune.yaml": _AFF,
+    "affordance_2x_data_finetune.yaml": _AFF, "affordance_3x_data_finetune.yaml": _AFF,
     "reflex.yaml": _AFF, "reflex_light.yaml": _AFF,
 }
 BUNDLED = [(name, *mc) for name, mc in sorted(BUNDLED_BY_FILE.items())]
