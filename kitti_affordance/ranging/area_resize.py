@@ -117,6 +117,9 @@ def resize_area(img: np.ndarray, size_wh: tuple[int, int], out: np.ndarray | Non
     C-contiguous array of the result's shape and dtype to write into (e.g. a row of a batch)."""
     out_w, out_h = size_wh
     h, w = img.shape[:2]
+    want = (out_h, out_w) + img.shape[2:]
+    if out is not None and (out.shape != want or out.dtype != img.dtype or not out.flags.c_contiguous):
+        raise ValueError(f"out: expected a C-contiguous {img.dtype} array of shape {want}, got {out.dtype} {out.shape}")
     if img.dtype != np.uint8 or out_w > w or out_h > h or (w % out_w == 0 and h % out_h == 0):
         res = cv2.resize(img, (out_w, out_h), interpolation=cv2.INTER_AREA)
         if out is None:
@@ -126,9 +129,6 @@ def resize_area(img: np.ndarray, size_wh: tuple[int, int], out: np.ndarray | Non
     src = np.ascontiguousarray(img if img.ndim == 3 else img[:, :, None])
     yi, yw = area_taps(h, out_h)
     xi, xw = area_taps(w, out_w)
-    want = (out_h, out_w) + img.shape[2:]
-    if out is not None and (out.shape != want or out.dtype != np.uint8 or not out.flags.c_contiguous):
-        raise ValueError(f"out: expected a C-contiguous uint8 array of shape {want}, got {out.dtype} {out.shape}")
     res = np.empty(want, np.uint8) if out is None else out
     _resize_area(src, yi, yw, xi, xw, res if img.ndim == 3 else res[:, :, None])
     return res
