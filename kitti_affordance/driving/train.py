@@ -19,7 +19,7 @@ from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import denormalise
 from kitti_affordance.core.zoo import is_zoo_name
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
-from kitti_affordance.training.checkpoints import load_checkpoint
+from kitti_affordance.training.checkpoints import check_resumable, load_checkpoint
 from kitti_affordance.training.loop import euclidean_loss, fit, l1_loss
 
 log = logging.getLogger(__name__)
@@ -68,13 +68,11 @@ def _init_weights(net: torch.nn.Module, cfg: AffordanceTrainConfig, config_path:
     the run itself starts at iteration 0 with a fresh optimiser."""
     src = cfg.init_from if is_zoo_name(cfg.init_from) else Path(config_path).resolve().parent / cfg.init_from
     ckpt = load_checkpoint(src)
-    if ckpt.get("kind") != cfg.kind:
-        raise BadInput(config_path, f"init_from {cfg.init_from}: a {ckpt.get('kind')!r} checkpoint; this run trains {cfg.kind!r}")
     try:
-        net.load_state_dict(ckpt["model"])
-    except RuntimeError:
-        raise BadInput(config_path, f"init_from {cfg.init_from}: its net's tensors differ from this config's net "
-                                    "(model, width, input_scale)") from None
+        check_resumable(Path(str(src)), ckpt, cfg.kind, net, advice="model, width, input_scale")
+    except BadInput as err:  # named by the config that asked for it
+        raise BadInput(config_path, f"init_from {err}") from None
+    net.load_state_dict(ckpt["model"])
     log.info("weights from %s (its iteration %s)", cfg.init_from, ckpt.get("iteration"))
 
 

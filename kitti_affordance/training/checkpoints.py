@@ -70,18 +70,18 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     return ckpt
 
 
-def check_resumable(path: Path, ckpt: dict[str, Any], kind: str, model: torch.nn.Module) -> None:
+def check_resumable(path: Path, ckpt: dict[str, Any], kind: str, model: torch.nn.Module,
+                    advice: str = "choose another --work-dir") -> None:
     """:class:`BadInput` unless checkpoint ``ckpt`` (read from ``path``) is of ``kind`` and fits
-    ``model``'s tensors name for name and shape for shape."""
+    ``model``'s tensors name for name and shape for shape (``advice`` ends the message)."""
     if ckpt.get("kind") != kind:
-        raise BadInput(path, f"is a {ckpt.get('kind')!r} checkpoint; this run trains {kind!r} "
-                             "(choose another --work-dir)")
+        raise BadInput(path, f"is a {ckpt.get('kind')!r} checkpoint; this run trains {kind!r} ({advice})")
     own = model.state_dict()
     theirs = ckpt["model"]
     wrong = sorted(set(own) ^ set(theirs)) or [k for k in own if tuple(own[k].shape) != tuple(theirs[k].shape)]
     if wrong:
         raise BadInput(path, f"is a {kind!r} checkpoint of another net shape ({len(wrong)} tensor(s) differ, "
-                             f"e.g. {wrong[0]}); this run's config builds a different net (choose another --work-dir)")
+                             f"e.g. {wrong[0]}); this run's config builds a different net ({advice})")
 
 
 # what a shipped (zoo) checkpoint keeps: enough to rebuild and run the net, no optimiser state
