@@ -81,5 +81,5 @@ def test_out_is_written_in_place_and_checked():
     np.testing.assert_array_equal(up, cv2.resize(big, (600, 400), interpolation=cv2.INTER_AREA))
     with pytest.raises(ValueError, match="shape"):
         resize_area(img, (2, 2), out=np.zeros((3, 2, 3), np.uint8))
-    with pytest.raises(ValueError, match="shape"):  # OpenCV's path checks it as well
-        resize_area(big, (600, 400), out=np.zeros((400, 600), np.uint8))
+    with pytest.raises(ValueError, match="C-contiguous uint8"):  # OpenCV's path checks it as well
+        resize_area(big, (600, 400), out=np.zeros((400, 600, 3), np.float32))  # not silently cast
