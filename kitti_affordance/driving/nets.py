@@ -2,7 +2,8 @@
 and a predictor for the closed loop.
 
 - ``affordance`` task: image → the 13 indicators normalised to [0.1, 0.9]
-  (:func:`kitti_affordance.core.indicators.normalise`);
+  (:func:`kitti_affordance.core.indicators.normalise`); ``gated``: followed by 17 state logits
+  (``driving/gates.py``, an option beyond the paper);
 - ``reflex`` task (the paper's behaviour-reflex baseline): image → the steering angle, mapped
   from [−``REFLEX_STEER_RANGE``, +``REFLEX_STEER_RANGE``] rad onto [0.1, 0.9].
 
@@ -28,6 +29,7 @@ from torch.utils.data import Dataset
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import NAMES, denormalise, normalise
 from kitti_affordance.core.indicators import mirror as mirror_indicators
+from kitti_affordance.driving.gates import N_GATES, decode_gated, gated_targets
 from kitti_affordance.sim.camera import TORCS_SIZE
 from kitti_affordance.training.layers import resize_antialiased
 
@@ -55,10 +57,16 @@ class AffordanceSpec:
     width: float = 1.0
     dropout: float = 0.5
     input_scale: float = 1.0  # the 280×210 image is resized by this inside the net (small only)
+    gated: bool = False  # affordance: activity and car-present logits beside the 13 (driving/gates.py)
 
     @property
     def out_dim(self) -> int:
+        """Outputs of the regression layer (the gated net's logits come from a layer of their own)."""
         return len(NAMES) if self.task == "affordance" else 1
+
+    @property
+    def n_gates(self) -> int:
+        return N_GATES if self.gated else 0
 
 
 class _Norm(nn.Module):
@@ -76,10 +84,19 @@ class _Norm(nn.Module):
         return x / 127.5 - 1.0
 
 
+def _heads_forward(net: nn.Module, x: torch.Tensor) -> torch.Tensor:
+    """``head(features(x))``; with a ``gate`` layer, its logits on the same 256 features follow
+    the regressions (``B×(out_dim + n_gates)``)."""
+    if net.gate is None:
+        return net.head(net.features(x))
+    h = net.head[:-1](net.features(x))
+    return torch.cat([net.head[-1](h), net.gate(h)], dim=1)
+
+
 class PaperAffordanceNet(nn.Module):
     """AlexNet's 5 conv layers on 280×210, FC 4096, 4096, 256, ``out_dim`` (the paper's net)."""
 
-    def __init__(self, out_dim: int = 13, dropout: float = 0.5) -> None:
+    def __init__(self, out_dim: int = 13, dropout: float = 0.5, n_gates: int = 0) -> None:
         super().__init__()
         self.features = nn.Sequential(
             _Norm(),
@@ -96,16 +113,17 @@ class PaperAffordanceNet(nn.Module):
             nn.Linear(4096, 4096), nn.ReLU(inplace=True), nn.Dropout(dropout),
             nn.Linear(4096, 256), nn.ReLU(inplace=True), nn.Linear(256, out_dim),
         )
+        self.gate = nn.Linear(256, n_gates) if n_gates else None
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.head(self.features(x))
+        return _heads_forward(self, x)
 
 
 class SmallAffordanceNet(nn.Module):
     """A light CPU net: 5 strided conv–BN–ReLU layers, FC 256, ``out_dim``."""
 
     def __init__(self, out_dim: int = 13, width: float = 1.0, dropout: float = 0.3,
-                 input_scale: float = 1.0) -> None:
+                 input_scale: float = 1.0, n_gates: int = 0) -> None:
         super().__init__()
         c = [max(8, int(round(k * width))) for k in (24, 32, 48, 64, 64)]
         layers: list[nn.Module] = [_Norm(input_scale)]
@@ -119,9 +137,10 @@ class SmallAffordanceNet(nn.Module):
             n = self.features(torch.zeros(1, 3, IMAGE_H, IMAGE_W)).numel()
         self.head = nn.Sequential(nn.Flatten(), nn.Linear(n, 256), nn.ReLU(inplace=True),
                                   nn.Dropout(dropout), nn.Linear(256, out_dim))
+        self.gate = nn.Linear(256, n_gates) if n_gates else None
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.head(self.features(x))
+        return _heads_forward(self, x)
 
 
 def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
@@ -130,12 +149,14 @@ def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
         spec = AffordanceSpec(**spec)
     if spec.task not in TASKS:
         raise ValueError(f"unknown task {spec.task!r}; known: {', '.join(TASKS)}")
+    if spec.gated and spec.task != "affordance":
+        raise ValueError("gated applies to the affordance task only")
     if spec.model == "paper":
         if spec.input_scale != 1.0:
             raise ValueError("input_scale applies to the small net only (the paper's net is 280×210)")
-        return PaperAffordanceNet(spec.out_dim, spec.dropout)
+        return PaperAffordanceNet(spec.out_dim, spec.dropout, spec.n_gates)
     if spec.model == "small":
-        return SmallAffordanceNet(spec.out_dim, spec.width, spec.dropout, spec.input_scale)
+        return SmallAffordanceNet(spec.out_dim, spec.width, spec.dropout, spec.input_scale, spec.n_gates)
     raise ValueError(f"unknown affordance model {spec.model!r}; known: paper, small")
 
 
@@ -162,17 +183,19 @@ class DrivingSamples(Dataset):
 
     ``mirror``: twice the items; item ``n + i`` is item ``i`` flipped left–right, its target
     :func:`kitti_affordance.core.indicators.mirror` of the indicators (affordance) or the
-    negated steering (reflex): exact for the ``torcs`` camera, whose principal point is the
+    negated steering (reflex). ``gated``: affordance targets of 30 values
+    (:func:`kitti_affordance.driving.gates.gated_targets`) in place of 13: exact for the ``torcs`` camera, whose principal point is the
     image's middle column and which sits on the host's centreline.
     """
 
-    def __init__(self, root: str | Path, task: str, split: str, mirror: bool = False) -> None:
+    def __init__(self, root: str | Path, task: str, split: str, mirror: bool = False, gated: bool = False) -> None:
         self.images, labels = read_driving_set(root)
         self.rows = np.flatnonzero(labels["split"].to_numpy() == split)
         lab = labels.iloc[self.rows]
         self.physical = lab[list(NAMES)].to_numpy()
         if task == "affordance":
-            targets = [normalise(self.physical)] + ([normalise(mirror_indicators(self.physical))] if mirror else [])
+            encode = gated_targets if gated else normalise
+            targets = [encode(self.physical)] + ([encode(mirror_indicators(self.physical))] if mirror else [])
         elif task == "reflex":
             steer = lab["steer"].to_numpy()
             targets = [steer_to_unit(steer)[:, None]] + ([steer_to_unit(-steer)[:, None]] if mirror else [])
@@ -203,7 +226,9 @@ class AffordancePredictor:
     def predict(self, images: np.ndarray) -> np.ndarray:
         x = torch.from_numpy(np.ascontiguousarray(images)).permute(0, 3, 1, 2).to(self.device)
         out = self.net(x).float().cpu().numpy()
-        return denormalise(out) if self.spec.task == "affordance" else unit_to_steer(out)
+        if self.spec.task == "reflex":
+            return unit_to_steer(out)
+        return decode_gated(out) if self.spec.gated else denormalise(out)
 
 
 def load_affordance_checkpoint(path: str | Path, device: str = "cpu") -> tuple[AffordancePredictor, str]:

@@ -18,7 +18,9 @@ from kitti_affordance.core.config import at_least, load_config, one_of, positive
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import denormalise
 from kitti_affordance.core.zoo import is_zoo_name
+from kitti_affordance.driving.gates import GatedLoss, decode_gated
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
+from kitti_affordance.eval.table1 import paper_ratio
 from kitti_affordance.training.checkpoints import check_resumable, load_checkpoint
 from kitti_affordance.training.loop import euclidean_loss, fit, l1_loss
 
@@ -57,6 +59,9 @@ class AffordanceTrainConfig:
     train_split: str = "train"
     val_split: str = "val"  # best.pt is selected here; never "test" (only evaluate reads test)
     loss: str = one_of("euclidean", "euclidean", "l1")  # euclidean (the paper's) | l1
+    gated: bool = False  # affordance: state logits beside the 13 regressions (driving/gates.py; beyond the paper)
+    gate_weight: float = at_least(0.1, 0)  # gated: weight of the logits' cross-entropy in the loss
+    select_by: str = one_of("mae", "mae", "table1")  # best.pt: val MAE over all outputs | Table 1's mean ratio to the paper
     init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
 
 
@@ -68,21 +73,35 @@ def _init_weights(net: torch.nn.Module, cfg: AffordanceTrainConfig, config_path:
     the run itself starts at iteration 0 with a fresh optimiser."""
     src = cfg.init_from if is_zoo_name(cfg.init_from) else Path(config_path).resolve().parent / cfg.init_from
     ckpt = load_checkpoint(src)
+    fresh = "gate." if cfg.gated else ""  # a plain net's weights start a gated one; its gate starts afresh
     try:
-        check_resumable(Path(str(src)), ckpt, cfg.kind, net, advice="model, width, input_scale")
+        check_resumable(Path(str(src)), ckpt, cfg.kind, net, advice="model, width, input_scale, gated", fresh=fresh)
     except BadInput as err:  # named by the config that asked for it
         raise BadInput(config_path, f"init_from {err}") from None
-    net.load_state_dict(ckpt["model"])
-    log.info("weights from %s (its iteration %s)", cfg.init_from, ckpt.get("iteration"))
+    missing = net.load_state_dict(ckpt["model"], strict=not fresh).missing_keys
+    log.info("weights from %s (its iteration %s)%s", cfg.init_from, ckpt.get("iteration"),
+             f"; new: {', '.join(missing)}" if missing else "")
 
 
-def _metric(task: str):
+def _metric(cfg: AffordanceTrainConfig):
+    """The validation score that selects ``best.pt`` (lower is better): reflex — steering MAE (rad);
+    affordance — the MAE over all samples and all but ``angle`` (m), or with ``select_by: table1``
+    :func:`~kitti_affordance.eval.table1.paper_ratio` (Table 1's scoring, ÷ the paper's row)."""
+    decode = decode_gated if cfg.gated else denormalise
+
     def metric(outputs: torch.Tensor, targets: torch.Tensor) -> float:
         o, t = outputs.float().cpu().numpy(), targets.float().cpu().numpy()
-        if task == "reflex":
+        if cfg.kind == "reflex":
             return float(np.abs(unit_to_steer(o) - unit_to_steer(t)).mean())
-        return float(np.abs(denormalise(o) - denormalise(t))[:, 1:].mean())  # m, all but angle
+        if cfg.select_by == "table1":
+            return paper_ratio(decode(o), decode(t))
+        return float(np.abs(decode(o) - decode(t))[:, 1:].mean())  # m, all but angle
     return metric
+
+
+def _loss(cfg: AffordanceTrainConfig):
+    """The training loss of ``cfg``: the paper's Euclidean or the absolute one, gated or not."""
+    return GatedLoss(cfg.loss, cfg.gate_weight) if cfg.gated else LOSSES[cfg.loss]
 
 
 def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: str | Path,
@@ -93,12 +112,14 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         raise BadInput(config_path, f"kind must be affordance or reflex here, got {cfg.kind!r}")
     if "test" in (cfg.train_split, cfg.val_split):
         raise BadInput(config_path, "train_split / val_split may not be 'test': only evaluate reads the test roads")
-    train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror)
-    val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split)
+    if cfg.gated and cfg.kind != "affordance":
+        raise BadInput(config_path, "gated applies to kind affordance only")
+    train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror, gated=cfg.gated)
+    val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split, gated=cfg.gated)
     if len(train_ds) == 0:
         raise BadInput(data_root, f"no samples in split {cfg.train_split!r}")
     spec = AffordanceSpec(task=cfg.kind, model=cfg.model, width=cfg.width, dropout=cfg.dropout,
-                          input_scale=cfg.input_scale)
+                          input_scale=cfg.input_scale, gated=cfg.gated)
     try:
         net = build_affordance_net(spec)
     except ValueError as err:
@@ -108,6 +129,6 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
     log.info("%s net (%s, %.2fM parameters): %d training (split %s), %d validation samples (split %s, "
              "selects best.pt)", cfg.kind, cfg.model, sum(p.numel() for p in net.parameters()) / 1e6,
              len(train_ds), cfg.train_split, len(val_ds), cfg.val_split)
-    return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, LOSSES[cfg.loss], work_dir,
-               resume=resume, val_metric=_metric(cfg.kind), model_spec=spec_dict(spec),
+    return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, _loss(cfg), work_dir,
+               resume=resume, val_metric=_metric(cfg), model_spec=spec_dict(spec),
                meta={"task": cfg.kind, "data": str(Path(data_root).resolve())}, config_path=config_path)

@@ -13,6 +13,9 @@ from kitti_affordance.core.indicators import INDEX, NAMES, active_mask
 SHORT = {n: n.replace("toMarking_", "to_") for n in NAMES}
 DIST_SCORED_M = (2.0, 50.0)
 """True distances (m) over which a ``dist_*`` indicator is scored (the paper's Table 1)."""
+PAPER_CONVNET_MAE: dict[str, float] = dict(zip(NAMES, (
+    0.033, 0.188, 0.155, 0.159, 0.183, 5.085, 4.738, 7.983, 0.316, 0.308, 0.294, 8.784, 10.740)))
+"""The paper's Table 1 row "ConvNet full" (rad / m), the aim of issue 17."""
 CLOSE_GAP_M = 15.0
 """True gaps (m) at or under which :func:`error_breakdown` reports a ``dist_*`` bias apart."""
 
@@ -37,6 +40,14 @@ def table_mae(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] = NAME
         err = np.abs(pred[keep, j] - truth[keep, j])
         out[n] = {"mae": float(err.mean()) if len(err) else None, "n": int(keep.sum())}
     return out
+
+
+def paper_ratio(pred: np.ndarray, truth: np.ndarray) -> float:
+    """Mean over the 13 indicators of :func:`table_mae` ÷ :data:`PAPER_CONVNET_MAE` (1.0: the
+    paper's ConvNet on average; lower is better); an indicator with no scored sample is left out."""
+    table = table_mae(pred, truth)
+    ratios = [table[n]["mae"] / PAPER_CONVNET_MAE[n] for n in NAMES if table[n]["mae"] is not None]
+    return float(np.mean(ratios)) if ratios else float("nan")
 
 
 def _mean(x: np.ndarray) -> float | None:

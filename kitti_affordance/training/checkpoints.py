@@ -71,13 +71,15 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
 
 
 def check_resumable(path: Path, ckpt: dict[str, Any], kind: str, model: torch.nn.Module,
-                    advice: str = "choose another --work-dir") -> None:
+                    advice: str = "choose another --work-dir", fresh: str = "") -> None:
     """:class:`BadInput` unless checkpoint ``ckpt`` (read from ``path``) is of ``kind`` and fits
-    ``model``'s tensors name for name and shape for shape (``advice`` ends the message)."""
+    ``model``'s tensors name for name and shape for shape (``advice`` ends the message).
+    ``fresh``: a name prefix (e.g. ``"gate."``) of the model's tensors that the checkpoint may
+    lack (new layers, initialised afresh); load with ``strict=False`` then."""
     if ckpt.get("kind") != kind:
         raise BadInput(path, f"is a {ckpt.get('kind')!r} checkpoint; this run trains {kind!r} ({advice})")
-    own = model.state_dict()
     theirs = ckpt["model"]
+    own = {k: v for k, v in model.state_dict().items() if not (fresh and k.startswith(fresh) and k not in theirs)}
     wrong = sorted(set(own) ^ set(theirs)) or [k for k in own if tuple(own[k].shape) != tuple(theirs[k].shape)]
     if wrong:
         raise BadInput(path, f"is a {kind!r} checkpoint of another net shape ({len(wrong)} tensor(s) differ, "

@@ -1,0 +1,108 @@
+"""Gated outputs of the affordance net (``gated: true``, an option beyond the paper): beside the
+13 regressions, one *activity* logit per indicator that can be inactive (the 12 but ``angle``) and
+one *car-present* logit per ``dist_*`` indicator (a car within :data:`~kitti_affordance.core.indicators.DIST_CAP`).
+
+Why: the paper's net regresses every indicator through its sentinel (to_LL = −9 m when there is no
+left-left lane, dist = 75 m when the system is off, 60 m when no car is ahead). Under the Euclidean
+loss an uncertain state is estimated at the *mean* of its active value and its sentinel, so every
+estimate leans towards the sentinel (docs/results.md: biases of 55–78 % of the MAE). Gated, each
+regression is trained only where its truth is a value (``to_*``: active; ``dist_*``: active and a
+car present); the state itself is a classification, decoded at probability ½::
+
+    to_X   = regression            if σ(activity) > ½   else sentinel
+    dist_X = sentinel (75 m)       if σ(activity) ≤ ½
+           = DIST_CAP (60 m)       if σ(car) ≤ ½        (active, no car within the cap)
+           = min(regression, 60 m) otherwise
+
+Under Table 1's absolute error this is the conditional median of a two-state mixture (the state
+more likely than not, then the value), where the Euclidean mean is neither. The net's output is
+``B×(13 + 12 + 5)``: normalised regressions (:func:`~kitti_affordance.core.indicators.normalise`),
+then activity logits in :data:`ACT_NAMES` order, then car logits in :data:`CAR_NAMES` order; its
+targets have the same layout with 0/1 flags in place of logits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from torch import nn
+
+from kitti_affordance.core.indicators import (
+    DIST_CAP,
+    INDEX,
+    N_INDICATORS,
+    NAMES,
+    active_mask,
+    denormalise,
+    inactive_values,
+    normalise,
+)
+
+ACT_NAMES: tuple[str, ...] = NAMES[1:]
+"""Indicators with an activity logit: every one but ``angle`` (always active)."""
+CAR_NAMES: tuple[str, ...] = tuple(n for n in NAMES if n.startswith("dist_"))
+"""Indicators with a car-present logit: the five gaps."""
+N_GATES = len(ACT_NAMES) + len(CAR_NAMES)
+GATED_OUT_DIM = N_INDICATORS + N_GATES
+CAR_MARGIN_M = 0.01
+"""An active gap below ``DIST_CAP − CAR_MARGIN_M`` has a car (the simulator writes exactly DIST_CAP for none)."""
+
+_ACT_COLS = np.array([INDEX[n] for n in ACT_NAMES])
+_CAR_COLS = np.array([INDEX[n] for n in CAR_NAMES])
+_SENTINEL = inactive_values()
+
+
+def gate_flags(physical: np.ndarray) -> np.ndarray:
+    """N×13 physical indicators → N×17 0/1 flags: activity of :data:`ACT_NAMES`, then car present
+    (active and under ``DIST_CAP − CAR_MARGIN_M``) of :data:`CAR_NAMES`."""
+    v = np.asarray(physical, dtype=np.float64)
+    act = active_mask(v)
+    car = act[:, _CAR_COLS] & (v[:, _CAR_COLS] < DIST_CAP - CAR_MARGIN_M)
+    return np.concatenate([act[:, _ACT_COLS], car], axis=1).astype(np.float64)
+
+
+def gated_targets(physical: np.ndarray) -> np.ndarray:
+    """N×13 physical indicators → the gated net's N×30 targets (normalised values, then flags)."""
+    return np.concatenate([normalise(physical), gate_flags(physical)], axis=1)
+
+
+def regression_mask(flags: torch.Tensor) -> torch.Tensor:
+    """B×17 flags → B×13 weights of the regressions: 1 where the truth is a value (``angle``
+    always; ``to_*`` where active; ``dist_*`` where a car is present), else 0."""
+    n_act = len(ACT_NAMES)
+    mask = torch.ones(flags.shape[0], N_INDICATORS, dtype=flags.dtype, device=flags.device)
+    mask[:, torch.as_tensor(_ACT_COLS, device=flags.device)] = flags[:, :n_act]
+    mask[:, torch.as_tensor(_CAR_COLS, device=flags.device)] = flags[:, n_act:]
+    return mask
+
+
+class GatedLoss:
+    """``regression + gate_weight · BCE``: the regression (``euclidean``: ½Σ(p − t)², ``l1``: Σ|p − t|,
+    normalised units) summed over the indicators whose truth is a value (:func:`regression_mask`),
+    the binary cross-entropy summed over the 17 logits; both averaged over the batch."""
+
+    def __init__(self, regression: str = "euclidean", gate_weight: float = 0.1) -> None:
+        if regression not in ("euclidean", "l1"):
+            raise ValueError(f"unknown regression loss {regression!r}; known: euclidean, l1")
+        self.regression, self.gate_weight = regression, gate_weight
+
+    def __call__(self, pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        pred, target = pred.float(), target.float()
+        diff = pred[:, :N_INDICATORS] - target[:, :N_INDICATORS]
+        per = 0.5 * diff.pow(2) if self.regression == "euclidean" else diff.abs()
+        reg = (per * regression_mask(target[:, N_INDICATORS:])).sum(dim=1).mean()
+        bce = nn.functional.binary_cross_entropy_with_logits(pred[:, N_INDICATORS:], target[:, N_INDICATORS:],
+                                                             reduction="none").sum(dim=1).mean()
+        return reg + self.gate_weight * bce
+
+
+def decode_gated(out: np.ndarray) -> np.ndarray:
+    """The gated net's N×30 outputs (or its N×30 targets: a flag of 1 reads as
+    a positive logit) → N×13 physical indicators (rad / m), by the rule in this module's docstring."""
+    out = np.asarray(out, dtype=np.float64)
+    values = denormalise(out[:, :N_INDICATORS])
+    act, car = out[:, N_INDICATORS:N_INDICATORS + len(ACT_NAMES)] > 0, out[:, N_INDICATORS + len(ACT_NAMES):] > 0
+    dist = values[:, _CAR_COLS]
+    values[:, _CAR_COLS] = np.where(car, np.minimum(dist, DIST_CAP), DIST_CAP)
+    values[:, _ACT_COLS] = np.where(act, values[:, _ACT_COLS], _SENTINEL[_ACT_COLS])
+    return values
