@@ -154,83 +154,106 @@ def _ap(args: argparse.Namespace) -> int:
     return 0
 
 
+def _score(args: argparse.Namespace) -> int:
+    """``--targets T --predictions P``: Table 4's row of one predictions file."""
+    from kitti_affordance.eval.score import TABLE4_HEADER, format_table4_row, score_files
+
+    t0 = time.perf_counter()
+    method = args.method or args.predictions.resolve().parent.name
+    metrics = score_files(args.targets, args.predictions, args.out, method)
+    write_report(args.out, {
+        "command": "evaluate", "mode": "score",
+        "inputs": {"targets": str(args.targets), "predictions": str(args.predictions)},
+        "outputs": [str(args.out / "metrics.json")],
+        "did": f"scored {metrics['n_samples']} frame x zone samples (SPEC 3)",
+        "skipped": [], "dropped_not_fully_visible": metrics["dropped_not_fully_visible"],
+        "seconds": round(time.perf_counter() - t0, 3),
+    })
+    print(TABLE4_HEADER)
+    print(format_table4_row(metrics))
+    return 0
+
+
+def _ranging_split(args: argparse.Namespace) -> str:
+    """The split a ranging evaluation scores (printed with the reason)."""
+    from kitti_affordance.ranging.samples import evaluation_split, read_meta
+
+    split, why = evaluation_split(read_meta(args.data), args.split)
+    print(f"split: {split} ({why})")
+    return split
+
+
+def _convnet(args: argparse.Namespace) -> int:
+    """``--near N --far F --data D``: the fused range nets' Table 4 row."""
+    from kitti_affordance.eval.score import TABLE4_HEADER, format_table4_row
+    from kitti_affordance.ranging.evaluate import evaluate_convnet
+
+    metrics = evaluate_convnet(args.data, args.near, args.far, args.out, split=_ranging_split(args),
+                               fusion_config=args.fusion, batch_size=args.batch_size,
+                               device=args.device, method=args.method or "ConvNet")
+    print(TABLE4_HEADER)
+    print(format_table4_row(metrics))
+    return 0
+
+
+def _baseline(args: argparse.Namespace) -> int:
+    """``--baseline proj|…``: the detector + ground-projection baseline's Table 4 row."""
+    from kitti_affordance.eval.score import TABLE4_HEADER, format_table4_row
+    from kitti_affordance.ranging.baselines.evaluate import evaluate_baseline
+
+    result = evaluate_baseline(args.data, args.out, args.detector, args.detections, args.model,
+                               args.ground, _ranging_split(args), args.sweep_threshold,
+                               config=args.baseline_config, method=args.method, locate=args.baseline,
+                               score_threshold=args.score_threshold)
+    if isinstance(result, dict) and "penalized" in result:
+        print(TABLE4_HEADER)
+        print(format_table4_row(result))
+    return 0
+
+
+def _affordance_baseline(args: argparse.Namespace) -> int:
+    """``--affordance-baseline gist|lane``: the baseline's Table 1 / Table 3 row."""
+    from kitti_affordance.driving.baselines.evaluate import evaluate_affordance_baseline
+
+    evaluate_affordance_baseline(args.affordance_baseline, args.data, args.out, args.affordance_config)
+    return 0
+
+
+def _affordance(args: argparse.Namespace) -> int:
+    """``--affordance C``: the affordance ConvNet's Table 1 row and where its error is."""
+    from kitti_affordance.driving.evaluate import evaluate_affordance
+
+    evaluate_affordance(args.affordance, args.data, args.out, split=args.split or "test",
+                        batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet")
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    """``--compare M1 M2 …``: Table 4 side by side."""
+    from kitti_affordance.eval.compare import compare
+
+    t0 = time.perf_counter()
+    print(compare(args.compare, args.out))
+    if args.out is not None:
+        write_report(args.out, {
+            "command": "evaluate", "mode": "compare", "inputs": {"metrics": [str(p) for p in args.compare]},
+            "outputs": [str(args.out / "table4.md")], "did": f"Table 4 of {len(args.compare)} methods",
+            "skipped": [], "seconds": round(time.perf_counter() - t0, 3)})
+    return 0
+
+
+MODES = {"score": _score, "convnet": _convnet, "baseline": _baseline, "ap": _ap,
+         "affordance-baseline": _affordance_baseline, "affordance": _affordance, "compare": _compare}
+"""What each mode of :func:`_mode` runs."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``evaluate`` command."""
     ap = build_parser()
     args = ap.parse_args(argv)
     mode = _mode(ap, args)
     setup_logging(args.verbose)
-
-    def body() -> int:
-        from kitti_affordance.eval.score import TABLE4_HEADER, format_table4_row
-
-        if mode == "score":
-            from kitti_affordance.eval.score import score_files
-
-            t0 = time.perf_counter()
-            method = args.method or args.predictions.resolve().parent.name
-            metrics = score_files(args.targets, args.predictions, args.out, method)
-            write_report(args.out, {
-                "command": "evaluate", "mode": "score",
-                "inputs": {"targets": str(args.targets), "predictions": str(args.predictions)},
-                "outputs": [str(args.out / "metrics.json")],
-                "did": f"scored {metrics['n_samples']} frame x zone samples (SPEC 3)",
-                "skipped": [], "dropped_not_fully_visible": metrics["dropped_not_fully_visible"],
-                "seconds": round(time.perf_counter() - t0, 3),
-            })
-            print(TABLE4_HEADER)
-            print(format_table4_row(metrics))
-            return 0
-        if mode in ("convnet", "baseline"):
-            from kitti_affordance.ranging.samples import evaluation_split, read_meta
-
-            split, why = evaluation_split(read_meta(args.data), args.split)
-            print(f"split: {split} ({why})")
-        if mode == "convnet":
-            from kitti_affordance.ranging.evaluate import evaluate_convnet
-
-            metrics = evaluate_convnet(args.data, args.near, args.far, args.out, split=split,
-                                       fusion_config=args.fusion, batch_size=args.batch_size,
-                                       device=args.device, method=args.method or "ConvNet")
-            print(TABLE4_HEADER)
-            print(format_table4_row(metrics))
-            return 0
-        if mode == "baseline":
-            from kitti_affordance.ranging.baselines.evaluate import evaluate_baseline
-
-            result = evaluate_baseline(args.data, args.out, args.detector, args.detections, args.model,
-                                       args.ground, split, args.sweep_threshold, config=args.baseline_config,
-                                       method=args.method, locate=args.baseline,
-                                       score_threshold=args.score_threshold)
-            if isinstance(result, dict) and "penalized" in result:
-                print(TABLE4_HEADER)
-                print(format_table4_row(result))
-            return 0
-        if mode == "ap":
-            return _ap(args)
-        if mode == "affordance-baseline":
-            from kitti_affordance.driving.baselines.evaluate import evaluate_affordance_baseline
-
-            evaluate_affordance_baseline(args.affordance_baseline, args.data, args.out, args.affordance_config)
-            return 0
-        if mode == "affordance":
-            from kitti_affordance.driving.evaluate import evaluate_affordance
-
-            evaluate_affordance(args.affordance, args.data, args.out, split=args.split or "test",
-                                batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet")
-            return 0
-        from kitti_affordance.eval.compare import compare
-
-        t0 = time.perf_counter()
-        print(compare(args.compare, args.out))
-        if args.out is not None:
-            write_report(args.out, {
-                "command": "evaluate", "mode": "compare", "inputs": {"metrics": [str(p) for p in args.compare]},
-                "outputs": [str(args.out / "table4.md")], "did": f"Table 4 of {len(args.compare)} methods",
-                "skipped": [], "seconds": round(time.perf_counter() - t0, 3)})
-        return 0
-
-    return run_command("evaluate", body, lock=args.out)
+    return run_command("evaluate", lambda: MODES[mode](args), lock=args.out)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ that cannot be drawn is named in the report with the reason, never a crash.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -88,100 +89,125 @@ def _clips(demo_out: Path, drives: list[Path]) -> list[str]:
             + ", ".join(names) + ".", "", head, "|" + "---|" * len(videos), "| " + " | ".join(cells) + " |"]
 
 
-def write_demo_report(demo_out: Path) -> Path:
-    """Write ``demo_out/report.md`` (+ PNGs and ``drive.gif`` beside it); returns its path."""
+@dataclass(frozen=True)
+class _Found:
+    """What the report draws from: the demo folder, its evaluation folder and the runs in it."""
+
+    demo_out: Path
+    eval_dir: Path
+    runs: list
+    scored: list  # the runs with predictions.csv and targets
+
+    def need_scored(self) -> None:
+        if not self.scored:
+            raise BadInput(self.eval_dir, "no method with predictions.csv and targets")
+
+
+def _table4(f: _Found) -> list[str]:
     from kitti_affordance.eval.compare import compare
-    from kitti_affordance.kitti.images import write_image
+    from kitti_affordance.viz import results
+
+    if not f.runs:
+        raise BadInput(f.eval_dir, "no metrics.json found")
+    text = compare([r.folder / "metrics.json" for r in f.runs])
+    counts = _md_table(results.table4(f.runs)[["method", "n", "n\\FP"]])
+    return ["Mean absolute error (m), the paper's Table 4 layout; `\\FP`: only samples with a car "
+            "present (false positives cost nothing there). *trained here*: the nets this demo trained "
+            "in its minutes on its own synthetic set; *shipped zoo*: the nets shipped in "
+            "`kitti_affordance/zoo/` (trained longer on another synthetic set; `zoo show NAME` prints "
+            "how), never trained on these frames. All rows score the same test frames.", "",
+            text.rstrip(), "",
+            "Samples scored:", "", counts]
+
+
+def _zones(f: _Found) -> list[str]:
     from kitti_affordance.viz import plots, results
+
+    z = results.zone_table(f.runs)
+    plots.save_figure(plots.plot_zone_errors(z), f.demo_out / "zone_errors.png")
+    return ["![errors per zone](zone_errors.png)", "", _md_table(z)]
+
+
+def _distance(f: _Found) -> list[str]:
+    from kitti_affordance.viz import plots, results
+
+    f.need_scored()
+    df = pd.concat([results.error_by_distance(r) for r in f.scored], ignore_index=True)
+    plots.save_figure(plots.plot_error_by_distance(df), f.demo_out / "error_by_distance.png")
+    return ["![error against distance](error_by_distance.png)"]
+
+
+def _false_positives(f: _Found) -> list[str]:
+    from kitti_affordance.viz import plots, results
+
+    f.need_scored()
+    plots.save_figure(plots.plot_false_positives({r.name: results.outcomes(r) for r in f.scored}),
+                      f.demo_out / "false_positives.png")
+    return ["![false positives](false_positives.png)", "", _md_table(results.outcome_counts(f.scored))]
+
+
+def _frames(f: _Found) -> list[str]:
+    from kitti_affordance.kitti.images import write_image
     from kitti_affordance.viz.frames import results_grid
+
+    by_folder = {r.folder.name: r for r in f.runs}
+    grid, shown = results_grid(by_folder.get("convnet"), by_folder.get("dpm_proj"), FRAMES_SHOWN)
+    write_image(f.demo_out / "frames.png", grid)
+    return ["Ground truth black, ConvNet green, detector boxes and their ground projections red; "
+            "each frame beside its LiDAR bird's-eye view (the paper's Figure 14b). Frames: "
+            + ", ".join(shown) + ".", "", "![frames](frames.png)"]
+
+
+def _driving(f: _Found) -> list[str]:
+    from kitti_affordance.viz import plots, results
+
+    drives = [p for p in results.find_drives(f.demo_out) if f.eval_dir == f.demo_out or f.eval_dir not in p.parents]
+    if not drives:
+        raise BadInput(f.demo_out, "no drive JSON found")
+    tab = results.drive_table(drives)
+    keep = [c for c in ("name", "km", "collisions", "lane_changes", "offroad_s", "mean_speed_kmh",
+                        "mean_abs_center_offset_m", "min_gap_m", "perception") if c in tab.columns]
+    lines = [_md_table(tab[keep]), ""]
+    traces = [(p, results.read_trace(p)) for p in drives]
+    for p, trace in traces:
+        if trace is not None:
+            plots.save_figure(plots.plot_drive_trace(trace, p.stem), f.demo_out / f"{p.stem}_trace.png")
+            lines += [f"![{p.stem} over time]({p.stem}_trace.png)", ""]
+    if all(trace is None for _, trace in traces):
+        plots.save_figure(plots.plot_drive_summary(tab), f.demo_out / "drive_summary.png")
+        lines += ["![drive summary](drive_summary.png)", ""]
+    return lines + _clips(f.demo_out, drives)
+
+
+SECTIONS = (("Table 4: ConvNet against the detector baselines", _table4), ("Errors per zone", _zones),
+            ("Error against the true distance", _distance), ("Where the false positives are", _false_positives),
+            ("Frames", _frames), ("Driving", _driving))
+"""The report's sections in order: title, and what writes its Markdown lines (and PNGs)."""
+
+
+def write_demo_report(demo_out: Path) -> Path:
+    """Write ``demo_out/report.md`` (+ PNGs and ``drive.gif`` beside it); returns its path. A
+    section that cannot be drawn says why in its place and is named at the end."""
+    from kitti_affordance.viz import results
 
     demo_out = Path(demo_out)
     if not demo_out.is_dir():
         raise BadInput(demo_out, "demo output folder not found")
     eval_dir = demo_out / "eval" if (demo_out / "eval").is_dir() else demo_out
     runs = results.find_methods(eval_dir)
-    scored = [r for r in runs if r.predictions is not None and r.targets is not None]
+    found = _Found(demo_out, eval_dir, runs, [r for r in runs if r.predictions is not None and r.targets is not None])
     md: list[str] = ["# kitti_affordance demo report", "",
                      f"Results under `{demo_out}`; distances in metres, host frame (x right, y ahead).", ""]
     notes: list[str] = []
-
-    def section(title: str, fn) -> None:
+    for title, write in SECTIONS:
         md.extend([f"## {title}", ""])
         try:
-            md.extend(fn())
+            md.extend(write(found))
         except (BadInput, OSError, ValueError, KeyError) as err:
             log.warning("report: %s not drawn: %s", title, err)
             md.append(f"_Not drawn: {err}_")
             notes.append(title)
         md.append("")
-
-    def table() -> list[str]:
-        if not runs:
-            raise BadInput(eval_dir, "no metrics.json found")
-        text = compare([r.folder / "metrics.json" for r in runs])
-        counts = _md_table(results.table4(runs)[["method", "n", "n\\FP"]])
-        return ["Mean absolute error (m), the paper's Table 4 layout; `\\FP`: only samples with a car "
-                "present (false positives cost nothing there). *trained here*: the nets this demo trained "
-                "in its minutes on its own synthetic set; *shipped zoo*: the nets shipped in "
-                "`kitti_affordance/zoo/` (trained longer on another synthetic set; `zoo show NAME` prints "
-                "how), never trained on these frames. All rows score the same test frames.", "",
-                text.rstrip(), "",
-                "Samples scored:", "", counts]
-
-    def zones() -> list[str]:
-        z = results.zone_table(runs)
-        plots.save_figure(plots.plot_zone_errors(z), demo_out / "zone_errors.png")
-        return ["![errors per zone](zone_errors.png)", "", _md_table(z)]
-
-    def distance() -> list[str]:
-        if not scored:
-            raise BadInput(eval_dir, "no method with predictions.csv and targets")
-        df = pd.concat([results.error_by_distance(r) for r in scored], ignore_index=True)
-        plots.save_figure(plots.plot_error_by_distance(df), demo_out / "error_by_distance.png")
-        return ["![error against distance](error_by_distance.png)"]
-
-    def false_pos() -> list[str]:
-        if not scored:
-            raise BadInput(eval_dir, "no method with predictions.csv and targets")
-        plots.save_figure(plots.plot_false_positives({r.name: results.outcomes(r) for r in scored}),
-                          demo_out / "false_positives.png")
-        return ["![false positives](false_positives.png)", "", _md_table(results.outcome_counts(scored))]
-
-    def frames() -> list[str]:
-        by_folder = {r.folder.name: r for r in runs}
-        grid, shown = results_grid(by_folder.get("convnet"), by_folder.get("dpm_proj"), FRAMES_SHOWN)
-        write_image(demo_out / "frames.png", grid)
-        return ["Ground truth black, ConvNet green, detector boxes and their ground projections red; "
-                "each frame beside its LiDAR bird's-eye view (the paper's Figure 14b). Frames: "
-                + ", ".join(shown) + ".", "", "![frames](frames.png)"]
-
-    def driving() -> list[str]:
-        drives = results.find_drives(demo_out)
-        drives = [p for p in drives if eval_dir == demo_out or eval_dir not in p.parents]
-        if not drives:
-            raise BadInput(demo_out, "no drive JSON found")
-        tab = results.drive_table(drives)
-        keep = [c for c in ("name", "km", "collisions", "lane_changes", "offroad_s", "mean_speed_kmh",
-                            "mean_abs_center_offset_m", "min_gap_m", "perception") if c in tab.columns]
-        lines = [_md_table(tab[keep]), ""]
-        for p in drives:
-            trace = results.read_trace(p)
-            if trace is not None:
-                png = f"{p.stem}_trace.png"
-                plots.save_figure(plots.plot_drive_trace(trace, p.stem), demo_out / png)
-                lines += [f"![{p.stem} over time]({png})", ""]
-        if not any(results.read_trace(p) is not None for p in drives):
-            plots.save_figure(plots.plot_drive_summary(tab), demo_out / "drive_summary.png")
-            lines += ["![drive summary](drive_summary.png)", ""]
-        lines += _clips(demo_out, drives)
-        return lines
-
-    section("Table 4: ConvNet against the detector baselines", table)
-    section("Errors per zone", zones)
-    section("Error against the true distance", distance)
-    section("Where the false positives are", false_pos)
-    section("Frames", frames)
-    section("Driving", driving)
     if notes:
         md.append(f"Parts not drawn: {', '.join(notes)}.")
     path = demo_out / "report.md"

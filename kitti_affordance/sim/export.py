@@ -201,7 +201,7 @@ class FrameMaker:
 
     def labels(self, scene: Scene) -> tuple[list[Object3D], list[int | None]]:
         """KITTI labels of the scene (image_2) and, per vehicle, its label index (None: unlabelled)."""
-        cfg, calib, cam = self.cfg, self.calib, self.cam2
+        calib, cam = self.calib, self.cam2
         veh = scene.vehicles
         n = len(veh)
         per_vehicle: list[int | None] = [None] * n
@@ -232,35 +232,11 @@ class FrameMaker:
                 continue
             u, v = uv[front, 0], uv[front, 1]
             full = (u.min(), v.min(), u.max(), v.max())
-            inter = max(0.0, min(full[2], w_img - 1) - max(full[0], 0.0)) * max(0.0, min(full[3], h_img - 1) - max(full[1], 0.0))
-            area = max((full[2] - full[0]) * (full[3] - full[1]), 1e-9)
-            trunc = float(np.clip(1.0 - inter / area, 0.0, 1.0)) if front.all() else 1.0
-            # the box alone (nothing in front) in its own window; its visible pixels lie inside it
-            alone_mask, x0, y0 = cam.hull_window(hulls[k])
-            mh, mw = alone_mask.shape
-            vis_v, vis_u = np.nonzero(ids[y0:y0 + mh, x0:x0 + mw] == k + 1)
-            raster = np.array([vis_u.min() + x0, vis_v.min() + y0, vis_u.max() + x0, vis_v.max() + y0], float)
-            alone = int(alone_mask.sum())
-            vis = counts[k + 1] / max(alone, 1)
-            # sides of the visible box that nothing hides take the exact projected extent
-            # (clipped to the image); the others keep the rasterised visible extent
-            a_v, a_u = np.nonzero(alone_mask)
-            if len(a_u) and front.all():
-                whole = np.array([a_u.min() + x0, a_v.min() + y0, a_u.max() + x0, a_v.max() + y0], float)
-                exact = np.clip(np.array(full), [0, 0, 0, 0], [w_img - 1, h_img - 1, w_img - 1, h_img - 1])
-                raster = np.where(raster == whole, exact, raster)
-                # a sliver hidden on one side and exact on the other can cross by < 1 px
-                raster[2], raster[3] = max(raster[2], raster[0]), max(raster[3], raster[1])
+            trunc = _truncation(full, bool(front.all()), w_img, h_img)
+            raster, vis = _visible_box(cam, hulls[k], ids, k + 1, counts[k + 1], full if front.all() else None)
             bbox = tuple(float(b) for b in raster)
             depth_k = float(loc[k][2])
-            if (depth_k > cfg.dontcare_max_depth or bbox[3] - bbox[1] < cfg.dontcare_min_height_px
-                    or vis < cfg.min_visible_fraction):
-                obj = Object3D("DontCare", -1.0, -1, -10.0, bbox, -1.0, -1.0, -1.0, -1000.0, -1000.0, -1000.0, -10.0)
-            else:
-                occ = 0 if vis >= 0.99 else 1 if vis >= 0.6 else 2 if vis >= 0.25 else 3
-                alpha = float(_wrap(ry[k] - np.arctan2(loc[k][0], loc[k][2])))
-                obj = Object3D(SHAPE_CLASS[int(veh.shape[k])], trunc, occ, alpha, bbox, float(h), float(w), float(l),
-                               float(loc[k][0]), float(loc[k][1]), float(loc[k][2]), float(ry[k]))
+            obj = self._object(bbox, vis, depth_k, int(veh.shape[k]), veh.lwh[k], loc[k], float(ry[k]), trunc)
             rows.append((depth_k, obj, k))
         rows.sort(key=lambda r: r[0])
         objects = []
@@ -268,6 +244,19 @@ class FrameMaker:
             objects.append(obj)
             per_vehicle[k] = i
         return objects, per_vehicle
+
+    def _object(self, bbox: tuple[float, ...], vis: float, depth: float, shape: int, lwh: np.ndarray,
+                loc: np.ndarray, ry: float, trunc: float) -> Object3D:
+        """One vehicle's KITTI label: ``DontCare`` when too far, too small (px) or too hidden, else its
+        class with occlusion 0–3 from the visible fraction and ``alpha = ry − atan2(x, z)`` (rect)."""
+        cfg = self.cfg
+        if depth > cfg.dontcare_max_depth or bbox[3] - bbox[1] < cfg.dontcare_min_height_px or vis < cfg.min_visible_fraction:
+            return Object3D("DontCare", -1.0, -1, -10.0, bbox, -1.0, -1.0, -1.0, -1000.0, -1000.0, -1000.0, -10.0)
+        l, w, h = lwh
+        occ = 0 if vis >= 0.99 else 1 if vis >= 0.6 else 2 if vis >= 0.25 else 3
+        alpha = float(_wrap(ry - np.arctan2(loc[0], loc[2])))
+        return Object3D(SHAPE_CLASS[shape], trunc, occ, alpha, bbox, float(h), float(w), float(l),
+                        float(loc[0]), float(loc[1]), float(loc[2]), ry)
 
     def make(self, out: Path, seed: int, frame: int) -> dict[str, Any]:
         """Write frame ``frame``'s files (calib last); return its summary."""
@@ -426,6 +415,37 @@ def make_synthetic_kitti(out: Path, frames: int, seed: int, workers: int = 1,
 def _wrap(a: np.ndarray | float) -> np.ndarray:
     """Angles wrapped to [−π, π)."""
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+def _truncation(full: tuple[float, float, float, float], all_front: bool, w_img: int, h_img: int) -> float:
+    """KITTI truncation of a projected box ``full`` (u0, v0, u1, v1 px): the share of its area
+    outside the image; 1 when part of the box is behind the camera."""
+    inter = (max(0.0, min(full[2], w_img - 1) - max(full[0], 0.0))
+             * max(0.0, min(full[3], h_img - 1) - max(full[1], 0.0)))
+    area = max((full[2] - full[0]) * (full[3] - full[1]), 1e-9)
+    return float(np.clip(1.0 - inter / area, 0.0, 1.0)) if all_front else 1.0
+
+
+def _visible_box(cam: Any, hull: Any, ids: np.ndarray, vid: int, n_visible: int,
+                 full: tuple[float, float, float, float] | None) -> tuple[np.ndarray, float]:
+    """(2D box u0, v0, u1, v1 px of vehicle ``vid``'s visible pixels in id image ``ids``, visible
+    fraction). The box alone (nothing in front) is rendered in its own window, where its visible
+    pixels lie; sides that nothing hides take the exact projected extent ``full`` (clipped to the
+    image; None: partly behind the camera, keep the raster), the others the rasterised one."""
+    alone_mask, x0, y0 = cam.hull_window(hull)
+    mh, mw = alone_mask.shape
+    vis_v, vis_u = np.nonzero(ids[y0:y0 + mh, x0:x0 + mw] == vid)
+    raster = np.array([vis_u.min() + x0, vis_v.min() + y0, vis_u.max() + x0, vis_v.max() + y0], float)
+    vis = n_visible / max(int(alone_mask.sum()), 1)
+    a_v, a_u = np.nonzero(alone_mask)
+    if len(a_u) and full is not None:
+        w_img, h_img = cam.camera.width, cam.camera.height
+        whole = np.array([a_u.min() + x0, a_v.min() + y0, a_u.max() + x0, a_v.max() + y0], float)
+        exact = np.clip(np.array(full), [0, 0, 0, 0], [w_img - 1, h_img - 1, w_img - 1, h_img - 1])
+        raster = np.where(raster == whole, exact, raster)
+        # a sliver hidden on one side and exact on the other can cross by < 1 px
+        raster[2], raster[3] = max(raster[2], raster[0]), max(raster[3], raster[1])
+    return raster, vis
 
 
 def _box_edge_points(box: np.ndarray, steps: int = 16) -> np.ndarray:

@@ -21,7 +21,7 @@ import dataclasses
 import hashlib
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -131,6 +131,62 @@ def _refuse_other_data_set(out: Path) -> None:
                             "give a new folder for the lane set")
 
 
+@dataclass
+class _LaneSetBuffer:
+    """The lane set being recorded: preallocated features and images, label rows, frames per split."""
+
+    want: dict[str, int]
+    images: np.ndarray  # N×210×280×3 uint8
+    feats: np.ndarray  # N×8
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    got: dict[str, int] = field(default_factory=lambda: {"train": 0, "test": 0})
+
+    def full(self, split: str) -> bool:
+        return self.got[split] >= self.want[split]
+
+
+def _lane_episode(buf: _LaneSetBuffer, road: Any, cfg: LaneBaselineConfig, rng: np.random.Generator,
+                  split: str, ep: int, renderers: tuple[Any, Any], det: Any, bar: Any) -> None:
+    """Drive one traffic-free episode on ``road`` with the paper's controller on true indicators
+    and random steering drifts, recording every ``record_every``-th step into ``buf``."""
+    from kitti_affordance.driving.baselines.lane_detector import marking_features
+    from kitti_affordance.driving.controller import Controller, ControllerConfig
+    from kitti_affordance.sim.traffic import Traffic, TrafficParams
+    from kitti_affordance.sim.vehicle import HostCar, HostState
+    from kitti_affordance.sim.world import World
+
+    big, small = renderers
+    span = cfg.episode_steps * 0.1 * 25.0
+    s0 = float(rng.uniform(50.0, max(60.0, road.length - span - 100.0)))
+    lane = int(rng.integers(0, road.n_lanes))
+    host = HostCar(HostState(s=s0, d=float(road.lane_center(lane)), v=float(rng.uniform(12.0, 20.0))))
+    world = World(road, Traffic.populate(road, s0, host.state.d, TrafficParams(density=0.0), rng), host)
+    ctrl = Controller(ControllerConfig(max_accel=host.params.max_accel, max_decel=host.params.max_decel))
+    drift_left, bias = 0.0, 0.0
+    for step in range(cfg.episode_steps):  # one control step per iteration
+        truth = world.indicators()
+        cmd = ctrl.step(truth, world.host.state.v)
+        if drift_left <= 0 and rng.random() < cfg.drift_prob:
+            drift_left = rng.uniform(*cfg.drift_s)
+            bias = rng.choice([-1.0, 1.0]) * rng.uniform(*cfg.drift_steer)
+        steer = cmd.steer + (bias if drift_left > 0 else 0.0)
+        drift_left -= world.control_dt
+        if step % cfg.record_every == 0 and not buf.full(split):
+            k = len(buf.rows)
+            scene = world.scene()
+            buf.feats[k] = marking_features(det.detect(big.render(scene)), cfg.anchors)
+            buf.images[k] = small.render(scene)
+            buf.rows.append({"episode": ep, "split": split, "step": step,
+                             **{nm: float(truth[i]) for i, nm in enumerate(NAMES)},
+                             "steer": cmd.steer, "speed": world.host.state.v, "n_lanes": road.n_lanes,
+                             "texture_id": road.texture_id})
+            buf.got[split] += 1
+            bar.update(1)
+        world.step(steer, cmd.throttle, cmd.brake)
+        if world.offroad() or buf.full(split):
+            break
+
+
 def collect_lane_set(out: str | Path, cfg: LaneBaselineConfig | None = None, progress: bool = True) -> dict[str, Any]:
     """Render the traffic-free lane set into ``out``: episodes on ONE road (seed ``set_seed``),
     alternately train and test, the paper's controller driving on true indicators with
@@ -140,14 +196,9 @@ def collect_lane_set(out: str | Path, cfg: LaneBaselineConfig | None = None, pro
     holds another data set (a ``collect_driving`` one: ``images.npy`` or ``labels.parquet`` without
     ``lane_features.npy``) is refused, never overwritten."""
     _refuse_other_data_set(Path(out))
-    from kitti_affordance.driving.baselines.lane_detector import marking_features
-    from kitti_affordance.driving.controller import Controller, ControllerConfig
     from kitti_affordance.sim.camera import preset
     from kitti_affordance.sim.render import Renderer
     from kitti_affordance.sim.road import Road
-    from kitti_affordance.sim.traffic import Traffic, TrafficParams
-    from kitti_affordance.sim.vehicle import HostCar, HostState
-    from kitti_affordance.sim.world import World
 
     t0 = time.time()
     cfg = cfg or LaneBaselineConfig()
@@ -155,61 +206,29 @@ def collect_lane_set(out: str | Path, cfg: LaneBaselineConfig | None = None, pro
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(cfg.set_seed)
     road = Road.random(rng, n_lanes=cfg.n_lanes, length=cfg.road_length)
-    big, small = Renderer(lane_camera(cfg)), Renderer(preset("torcs"))
+    renderers = (Renderer(lane_camera(cfg)), Renderer(preset("torcs")))
     det = lane_detector(cfg)
     want = {"train": cfg.train_frames, "test": cfg.test_frames}
     n = sum(want.values())
-    images = np.zeros((n, TORCS_SIZE[1], TORCS_SIZE[0], 3), np.uint8)
-    feats = np.zeros((n, 2 * (len(cfg.anchors) + 1)), np.float64)
-    rows: list[dict[str, Any]] = []
-    got = {"train": 0, "test": 0}
+    buf = _LaneSetBuffer(want, np.zeros((n, TORCS_SIZE[1], TORCS_SIZE[0], 3), np.uint8),
+                         np.zeros((n, 2 * (len(cfg.anchors) + 1)), np.float64))
     bar = progress_bar(total=n, unit="frame", desc="lane set", disable=not progress)
     ep = 0
-    span = cfg.episode_steps * 0.1 * 25.0
-    while len(rows) < n:
+    while len(buf.rows) < n:
         split = "train" if ep % 2 == 0 else "test"
-        if got[split] >= want[split]:
+        if buf.full(split):
             split = "test" if split == "train" else "train"
-        s0 = float(rng.uniform(50.0, max(60.0, road.length - span - 100.0)))
-        lane = int(rng.integers(0, road.n_lanes))
-        host = HostCar(HostState(s=s0, d=float(road.lane_center(lane)), v=float(rng.uniform(12.0, 20.0))))
-        traffic = Traffic.populate(road, s0, host.state.d, TrafficParams(density=0.0), rng)
-        world = World(road, traffic, host)
-        ctrl = Controller(ControllerConfig(max_accel=host.params.max_accel, max_decel=host.params.max_decel))
-        drift_left, bias = 0.0, 0.0
-        for step in range(cfg.episode_steps):  # one control step per iteration
-            truth = world.indicators()
-            cmd = ctrl.step(truth, world.host.state.v)
-            if drift_left <= 0 and rng.random() < cfg.drift_prob:
-                drift_left = rng.uniform(*cfg.drift_s)
-                bias = rng.choice([-1.0, 1.0]) * rng.uniform(*cfg.drift_steer)
-            steer = cmd.steer + (bias if drift_left > 0 else 0.0)
-            drift_left -= world.control_dt
-            if step % cfg.record_every == 0 and got[split] < want[split]:
-                k = len(rows)
-                scene = world.scene()
-                feats[k] = marking_features(det.detect(big.render(scene)), cfg.anchors)
-                images[k] = small.render(scene)
-                row = {"episode": ep, "split": split, "step": step}
-                row.update({nm: float(truth[i]) for i, nm in enumerate(NAMES)})
-                row.update({"steer": cmd.steer, "speed": world.host.state.v, "n_lanes": road.n_lanes,
-                            "texture_id": road.texture_id})
-                rows.append(row)
-                got[split] += 1
-                bar.update(1)
-            world.step(steer, cmd.throttle, cmd.brake)
-            if world.offroad() or got[split] >= want[split]:
-                break
+        _lane_episode(buf, road, cfg, rng, split, ep, renderers, det, bar)
         ep += 1
     bar.close()
     with atomic_path(out / "images.npy") as tmp, open(tmp, "wb") as fh:
-        np.save(fh, images)
+        np.save(fh, buf.images)
     with atomic_path(out / "lane_features.npy") as tmp, open(tmp, "wb") as fh:
-        np.save(fh, feats)
-    write_parquet(out / "labels.parquet", pd.DataFrame(rows))
+        np.save(fh, buf.feats)
+    write_parquet(out / "labels.parquet", pd.DataFrame(buf.rows))
     report = {"command": "evaluate", "inputs": {},
               "outputs": [str(out / n) for n in ("images.npy", "lane_features.npy", "labels.parquet")],
-              "did": {"frames": got, "episodes": ep, "road_seed": cfg.set_seed, "n_lanes": road.n_lanes,
+              "did": {"frames": buf.got, "episodes": ep, "road_seed": cfg.set_seed, "n_lanes": road.n_lanes,
                       "camera": [cfg.width, cfg.height], "config": dataclasses.asdict(cfg)},
               "skipped": [], "seconds": round(time.time() - t0, 2), "mode": "lane set"}
     write_report(out, report)
@@ -269,6 +288,61 @@ def _gist_features(images: np.ndarray, idx: np.ndarray, cfg: GistBaselineConfig,
     return feats
 
 
+def _baseline_config(kind: str, config: str | Path | GistBaselineConfig | LaneBaselineConfig | None
+                     ) -> tuple[GistBaselineConfig | LaneBaselineConfig, str | Path]:
+    """(config, where it came from) of baseline ``kind``: a config object as given, else a YAML
+    path, else the shipped configs/gist.yaml or configs/lane_baseline.yaml."""
+    cfg_cls = LaneBaselineConfig if kind == "lane" else GistBaselineConfig
+    if isinstance(config, (GistBaselineConfig, LaneBaselineConfig)):
+        if not isinstance(config, cfg_cls):
+            raise BadInput(None, f"{kind} needs a {cfg_cls.__name__}, got {type(config).__name__}")
+        return config, "<object>"
+    cfg_path = Path(config) if config is not None else config_path("lane_baseline" if kind == "lane" else "gist")
+    return load_config(cfg_path, cfg_cls), cfg_path
+
+
+def _lane_inputs(data: Path, cfg: LaneBaselineConfig, progress: bool, did: dict[str, Any]) -> tuple:
+    """(labels, train rows, test rows, train features, test features) of the lane set in ``data``
+    (rendered first when absent; ``did`` records it and the detection rate)."""
+    if not (data / "lane_features.npy").exists():
+        log.info("no lane set in %s: rendering it (%d + %d frames)", data, cfg.train_frames, cfg.test_frames)
+        did["rendered_lane_set"] = collect_lane_set(data, cfg, progress)["did"]["frames"]
+    labels = pd.read_parquet(data / "labels.parquet")
+    feats = np.load(data / "lane_features.npy")
+    if len(feats) != len(labels):
+        raise BadInput(data / "lane_features.npy", f"{len(feats)} rows for {len(labels)} labels")
+    split = labels["split"].to_numpy()
+    tr, te = np.flatnonzero(split == "train"), np.flatnonzero(split == "test")
+    did["detected_both_markings_test"] = float((feats[te][:, [3, 7]].sum(1) == 2).mean()) if len(te) else 0.0
+    return labels, tr, te, feats[tr], feats[te]
+
+
+def _gist_inputs(kind: str, data: Path, cfg: GistBaselineConfig, progress: bool) -> tuple:
+    """(labels, train rows, test rows, train descriptors, test descriptors) of a collected set:
+    the whole GIST, or its half (``gist-half``)."""
+    images, labels = _read_collected(data)
+    tr = gist_subset(labels, cfg)
+    te = np.flatnonzero(labels["split"].to_numpy() == "test")
+    x_tr = _gist_features(images, tr, cfg, progress, data_dir=data)
+    x_te = _gist_features(images, te, cfg, progress, data_dir=data)
+    if kind == "gist-half":
+        from kitti_affordance.driving.baselines.gist import GistParams, half_descriptor
+
+        gp = GistParams(size=cfg.size, n_scales=cfg.n_scales, n_orientations=cfg.n_orientations, grid=cfg.grid)
+        x_tr, x_te = half_descriptor(x_tr, gp), half_descriptor(x_te, gp)
+    return labels, tr, te, x_tr, x_te
+
+
+def _baseline_predictions(labels: pd.DataFrame, te: np.ndarray, truth: np.ndarray, pred: np.ndarray,
+                          names: tuple[str, ...]) -> pd.DataFrame:
+    """``predictions.csv``: the test rows, their episode, true and estimated indicators."""
+    df = pd.DataFrame({"row": te, "episode": labels["episode"].to_numpy()[te]})
+    for n in names:
+        df[f"true_{n}"] = truth[te, INDEX[n]]
+        df[f"pred_{n}"] = pred[:, INDEX[n]]
+    return df
+
+
 def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | None = None,
                                  config: str | Path | GistBaselineConfig | LaneBaselineConfig | None = None,
                                  progress: bool = True) -> dict[str, Any]:
@@ -283,41 +357,11 @@ def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | 
     data = Path(data)
     out = Path(out) if out is not None else data / f"baseline_{kind}"
     is_lane = kind == "lane"
-    cfg_cls = LaneBaselineConfig if is_lane else GistBaselineConfig
-    if isinstance(config, (GistBaselineConfig, LaneBaselineConfig)):
-        if not isinstance(config, cfg_cls):
-            raise BadInput(None, f"{kind} needs a {cfg_cls.__name__}, got {type(config).__name__}")
-        cfg, cfg_path = config, "<object>"
-    else:
-        cfg_path = Path(config) if config is not None else config_path("lane_baseline" if is_lane else "gist")
-        cfg = load_config(cfg_path, cfg_cls)
+    cfg, cfg_path = _baseline_config(kind, config)
     did: dict[str, Any] = {}
-    if is_lane:
-        if not (data / "lane_features.npy").exists():
-            log.info("no lane set in %s: rendering it (%d + %d frames)", data, cfg.train_frames, cfg.test_frames)
-            did["rendered_lane_set"] = collect_lane_set(data, cfg, progress)["did"]["frames"]
-        labels = pd.read_parquet(data / "labels.parquet")
-        feats = np.load(data / "lane_features.npy")
-        if len(feats) != len(labels):
-            raise BadInput(data / "lane_features.npy", f"{len(feats)} rows for {len(labels)} labels")
-        split = labels["split"].to_numpy()
-        tr, te = np.flatnonzero(split == "train"), np.flatnonzero(split == "test")
-        x_tr, x_te = feats[tr], feats[te]
-        names = LANE_INDICATORS
-        did["detected_both_markings_test"] = float((feats[te][:, [3, 7]].sum(1) == 2).mean()) if len(te) else 0.0
-    else:
-        images, labels = _read_collected(data)
-        tr = gist_subset(labels, cfg)
-        te = np.flatnonzero(labels["split"].to_numpy() == "test")
-        whole_tr = _gist_features(images, tr, cfg, progress, data_dir=data)
-        whole_te = _gist_features(images, te, cfg, progress, data_dir=data)
-        if kind == "gist-half":
-            from kitti_affordance.driving.baselines.gist import GistParams, half_descriptor
-
-            gp = GistParams(size=cfg.size, n_scales=cfg.n_scales, n_orientations=cfg.n_orientations, grid=cfg.grid)
-            whole_tr, whole_te = half_descriptor(whole_tr, gp), half_descriptor(whole_te, gp)
-        x_tr, x_te = whole_tr, whole_te
-        names = NAMES
+    labels, tr, te, x_tr, x_te = (_lane_inputs(data, cfg, progress, did) if is_lane
+                                  else _gist_inputs(kind, data, cfg, progress))
+    names = LANE_INDICATORS if is_lane else NAMES
     if len(tr) == 0 or len(te) == 0:
         raise BadInput(data, f"needs train and test samples, found {len(tr)} train (subset), {len(te)} test")
     truth = labels[list(NAMES)].to_numpy(np.float64)
@@ -329,11 +373,7 @@ def evaluate_affordance_baseline(kind: str, data: str | Path, out: str | Path | 
              "n_train": int(len(tr)), "n_test": int(len(te)), "features": int(x_tr.shape[1])}
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "table.json", table)
-    df = pd.DataFrame({"row": te, "episode": labels["episode"].to_numpy()[te]})
-    for n in names:
-        df[f"true_{n}"] = truth[te, INDEX[n]]
-        df[f"pred_{n}"] = pred[:, INDEX[n]]
-    write_csv(out / "predictions.csv", df)
+    write_csv(out / "predictions.csv", _baseline_predictions(labels, te, truth, pred, names))
     write_report(out, {"command": "evaluate", "mode": f"affordance-baseline {kind}",
                        "inputs": {"data": str(data), "config": str(cfg_path)},
                        "outputs": [str(out / "table.json"), str(out / "predictions.csv")],
