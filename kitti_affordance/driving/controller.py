@@ -170,8 +170,14 @@ class Controller:
         return min(gaps, default=DIST_CAP)
 
     # ------------------------------------------------------------------------------- one step
-    def step(self, indicators: np.ndarray, speed: float) -> Command:
-        """Commands for one control period from 13 indicators (physical units) and speed (m/s)."""
+    def step(self, indicators: np.ndarray, speed: float,
+             alongside: tuple[bool, bool] | None = None) -> Command:
+        """Commands for one control period from 13 indicators (physical units) and speed (m/s).
+
+        ``alongside`` (an option beyond the paper; None: the paper's controller): whether the
+        lane left / right of the host is occupied beside it (a blind-spot sensor,
+        :meth:`kitti_affordance.sim.world.World.occupied_alongside`); no lane change starts
+        towards an occupied side, and one not yet across the marking is given up."""
         cfg = self.config
         ind = np.asarray(indicators, dtype=float)
         act = active_mask(ind)
@@ -190,9 +196,10 @@ class Controller:
         if self.mode == KEEP and in_lane and a("dist_MM") and g("dist_MM") < cfg.approach_gap_m:
             allowed = self.t - self.last_change_t > cfg.lane_change_cooldown_s
             need = max(cfg.free_gap_m, g("dist_MM") + 10.0)
-            left_ok = (allowed and a("toMarking_LL") and a("dist_LL") and g("dist_LL") > need
+            side_free = (True, True) if alongside is None else (not alongside[0], not alongside[1])
+            left_ok = (allowed and side_free[0] and a("toMarking_LL") and a("dist_LL") and g("dist_LL") > need
                        and self.t - self.last_left_close_t > cfg.overtake_timer_s)
-            right_ok = (allowed and a("toMarking_RR") and a("dist_RR") and g("dist_RR") > need
+            right_ok = (allowed and side_free[1] and a("toMarking_RR") and a("dist_RR") and g("dist_RR") > need
                         and self.t - self.last_right_close_t > cfg.overtake_timer_s)
             if left_ok or right_ok:
                 self.mode = LEFT if left_ok else RIGHT
@@ -201,7 +208,8 @@ class Controller:
             else:
                 self.slowing = True
 
-        if self.mode != KEEP and not self.crossed and self._objective_gap(ind, act) < cfg.abort_gap_m:
+        side_taken = alongside is not None and alongside[0 if self.mode == LEFT else 1]
+        if self.mode != KEEP and not self.crossed and (self._objective_gap(ind, act) < cfg.abort_gap_m or side_taken):
             self.mode = KEEP  # a car moved into the objective lane (or was beside): back to the lane
             self.last_change_t = self.t
             self.aborted += 1

@@ -54,6 +54,9 @@ class DriveConfig:
     video_from_s: float = at_least(0.0, 0)  # video: only the control steps at simulated t >= this (s)
     video_to_s: float = at_least(0.0, 0)  # ... and t <= this (s; 0: to the end): a clip of one moment
     angle_smoothing: float = ranged(0.0, 0, 1, hi_open=True)  # convnet: weight of the previous estimate in an EMA of `angle` (0: none)
+    blind_spot: bool = False  # beyond the paper: the controller also reads a blind-spot sensor (docs/driving.md)
+    blind_spot_behind_m: float = at_least(10.0, 0)  # its zone: from this far behind the host's rear ...
+    blind_spot_ahead_m: float = at_least(2.0, 0)  # ... to this far ahead of its front (m)
 
 
 def smooth_angle(previous: float | None, estimate: np.ndarray, weight: float) -> np.ndarray:
@@ -255,7 +258,8 @@ def _command(percept: _Perception, world: World, ctrl: Controller, cfg: DriveCon
     if percept.kind == "reflex":
         cmd = ctrl.step(world_free_indicators(), v)  # speed law only: no cars, lane at centre
         return cmd, float(est[0]), est, image, prev_angle
-    cmd = ctrl.step(est, v)
+    alongside = world.occupied_alongside(cfg.blind_spot_behind_m, cfg.blind_spot_ahead_m) if cfg.blind_spot else None
+    cmd = ctrl.step(est, v, alongside)
     return cmd, cmd.steer, est, image, prev_angle
 
 

@@ -77,3 +77,38 @@ def compute_indicators(n_lanes: int, lane_width: float, host_s: float, host_d: f
         if k_near > 0:
             out[INDEX["dist_R"]] = gaps[k_near - 1]
     return out
+
+
+def lanes_occupied_alongside(n_lanes: int, lane_width: float, host_s: float, host_d: float,
+                             host_length: float, cars_s: np.ndarray, cars_d: np.ndarray,
+                             cars_length: np.ndarray, cars_width: np.ndarray, behind_m: float,
+                             ahead_m: float, occupy_m: float = 0.3) -> tuple[bool, bool]:
+    """(left, right): whether a car occupies the lane left / right of the host's lane beside it —
+    a blind-spot sensor's answer, not one of the paper's indicators (docs/driving.md).
+
+    Beside means the car's extent along the road ``[s − l/2, s + l/2]`` overlaps the zone
+    ``[host_s − host_length/2 − behind_m, host_s + host_length/2 + ahead_m]`` (m, road ``s``);
+    a car occupies a lane as for :func:`lane_gaps` (lateral overlap > ``occupy_m``, or its
+    centre in it). The host's lane is the one holding its centre; a lane beyond the road edge is
+    never occupied. Road frame: ``d`` positive to the left, lane ``i`` spans ``[i·W, (i+1)·W]``::
+
+              left lane  (i+1)  ░░░[car]░░░        ← zone: behind_m | host | ahead_m
+        ────────────────────────────────────────
+              host lane   (i)    ←behind [HOST] ahead→
+        ────────────────────────────────────────
+              right lane (i−1)
+    """
+    s, d = np.asarray(cars_s, np.float64), np.asarray(cars_d, np.float64)
+    half_l, half_w = 0.5 * np.asarray(cars_length, np.float64), 0.5 * np.asarray(cars_width, np.float64)
+    beside = ((s + half_l > host_s - 0.5 * host_length - behind_m)
+              & (s - half_l < host_s + 0.5 * host_length + ahead_m))
+    W = float(lane_width)
+    lane = math.floor(host_d / W)
+
+    def occupied(k: int) -> bool:
+        if not 0 <= k < n_lanes:
+            return False
+        overlap = np.minimum(d + half_w, (k + 1) * W) - np.maximum(d - half_w, k * W)
+        return bool(np.any(beside & ((overlap > occupy_m) | (np.floor(d / W) == k))))
+
+    return occupied(lane + 1), occupied(lane - 1)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kitti_affordance.sim.ground_truth import compute_indicators
+from kitti_affordance.sim.ground_truth import compute_indicators, lanes_occupied_alongside
 from kitti_affordance.sim.kernels import near_host
 from kitti_affordance.sim.road import Road
 from kitti_affordance.sim.scene import SHAPES, Scene, scene_from_frenet
@@ -69,6 +69,15 @@ class World:
         return compute_indicators(self.road.n_lanes, self.road.lane_width, st.s, st.d, st.theta,
                                   self.host.params.length, tr.s, tr.d, tr.length, tr.width,
                                   self.kappa())
+
+    def occupied_alongside(self, behind_m: float, ahead_m: float) -> tuple[bool, bool]:
+        """(left, right): a car in the lane beside the host's, within ``behind_m`` behind its
+        rear and ``ahead_m`` ahead of its front (m): the blind-spot sensor of
+        :func:`kitti_affordance.sim.ground_truth.lanes_occupied_alongside`."""
+        st, tr = self.host.state, self.traffic
+        return lanes_occupied_alongside(self.road.n_lanes, self.road.lane_width, st.s, st.d,
+                                        self.host.params.length, tr.s, tr.d, tr.length, tr.width,
+                                        behind_m, ahead_m)
 
     def offroad(self) -> bool:
         """Whether the host's centre is beyond a road edge."""

@@ -138,3 +138,45 @@ def test_follows_slower_car_at_ov_gap():
     assert world.host.state.v == pytest.approx(12.0, abs=0.05)
     assert gap == pytest.approx(ov_equilibrium_gap(12.0, 20.0, 1.5, -0.3), abs=0.3)
     assert math.isclose(ov_equilibrium_gap(12.0, 20.0, 1.5, -0.3), 16.217, abs_tol=1e-3)
+
+
+def test_blind_spot_vetoes_a_lane_change_and_aborts_one_not_yet_across():
+    # approaching a car 25 m ahead, both adjacent lanes free ahead: left first (the paper's rule)
+    c = Controller()
+    c.step(in_lane(mm=25.0), 20.0, alongside=(True, False))  # a car beside on the left
+    assert c.mode == "right"
+    c = Controller()
+    c.step(in_lane(mm=25.0), 20.0, alongside=(True, True))
+    assert c.mode == "keep" and c.slowing and c.lane_changes_started == 0
+    c = Controller()
+    c.step(in_lane(mm=25.0), 20.0, alongside=(False, False))
+    assert c.mode == "left"  # the same as without the sensor
+    c.step(in_lane(mm=25.0), 20.0, alongside=(True, False))  # a car came up beside, host not across
+    assert c.mode == "keep" and c.aborted == 1
+
+
+def _two_car_world():
+    """Host in lane 1 of 3 at 20 m/s, a car 22 m ahead in its lane at 12 m/s, a car level with
+    it in lane 2 (left) at 20 m/s: the left lane looks free to the forward indicators."""
+    road = Road(3, 3.6, (Section(5000.0, 0.0),))
+    world = _empty_world(road, d0=5.4, v0=20.0)
+    tr, n = world.traffic, 2
+    tr.s, tr.d, tr.v, tr.v_des = np.array([50.0 + 26.25, 50.0]), np.array([5.4, 9.0]), np.array([12.0, 20.0]), np.array([12.0, 20.0])
+    tr.length, tr.width, tr.height = np.full(n, 4.0), np.full(n, 1.8), np.full(n, 1.5)
+    tr.is_van, tr.body, tr.color = np.zeros(n, bool), np.zeros(n, int), np.zeros((n, 3), np.uint8)
+    tr.lane, tr.lc_from, tr.lc_t = np.array([1, 2]), np.zeros(n), -np.ones(n)
+    tr.next_decision, tr.accel = np.full(n, 1e9), np.zeros(n)
+    return world
+
+
+@pytest.mark.parametrize("blind_spot", [False, True])
+def test_the_drive_loop_hands_the_blind_spot_sensor_to_the_controller(blind_spot):
+    from kitti_affordance.driving.drive import DriveConfig, _command, _Perception
+
+    world = _two_car_world()
+    assert world.indicators()[INDEX["dist_LL"]] == 60.0  # level: not "preceding", unseen
+    cfg = DriveConfig(blind_spot=blind_spot)
+    c = Controller()
+    cmd, *_ = _command(_Perception("gt", None, cfg, need_image=False), world, c, cfg, None, want_image=False)
+    # 22 m ahead (< 30): change lanes; the paper's rule picks the left, the sensor sees it taken
+    assert c.mode == ("right" if blind_spot else "left")

@@ -94,3 +94,28 @@ def test_normalisation_and_inactive_decoding():
     x = np.zeros(13)
     x[0] = 0.25
     assert normalise(x)[0] == pytest.approx(0.7)
+
+
+def test_blind_spot_sensor_by_hand():
+    from kitti_affordance.sim.ground_truth import lanes_occupied_alongside
+
+    def side(s, d, behind=10.0, ahead=2.0, host_d=5.4, n_lanes=3):
+        cars = (np.atleast_1d(np.float64(s)), np.atleast_1d(np.float64(d)), np.full(np.size(s), 4.0),
+                np.full(np.size(s), 1.8))
+        return lanes_occupied_alongside(n_lanes, W, 100.0, host_d, 4.5, *cars, behind, ahead)
+
+    # host (4.5 m) at s = 100 in lane 1 (d 3.6–7.2): zone [100 − 2.25 − 10, 100 + 2.25 + 2] = [87.75, 104.25]
+    assert side(100.0, 9.0) == (True, False)  # level with the host in lane 2 (left: d grows leftwards)
+    assert side(100.0, 1.8) == (False, True)  # level, lane 0
+    assert side(86.0, 9.0) == (True, False)  # its front at 88.0 reaches into the zone
+    assert side(85.5, 9.0) == (False, False)  # front at 87.5: behind the zone
+    assert side(106.0, 9.0) == (True, False)  # rear at 104.0: inside
+    assert side(106.5, 9.0) == (False, False)  # rear at 104.5: ahead of the zone (the camera's)
+    assert side(100.0, 5.4) == (False, False)  # in the host's own lane: neither side
+    # half-way over marking 1 from lane 1 (centre 3.9, extent 3.0–4.8): 0.6 m into lane 0
+    assert side(100.0, 3.9, host_d=9.0) == (False, True)  # host in lane 2: lane 1 is its right
+    assert side(100.0, 3.9) == (False, True)  # host in lane 1: its 0.6 m in lane 0 (> 0.3) counts there
+    assert side(100.0, 3.9, host_d=1.8) == (True, False)  # host in lane 0: the car is in lane 1 too
+    # the road's edges: no lane there, never occupied; no cars: nothing
+    assert side(100.0, 9.0, host_d=9.0) == (False, False)
+    assert side(np.zeros(0), np.zeros(0)) == (False, False)
