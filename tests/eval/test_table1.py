@@ -63,3 +63,16 @@ def test_breakdown_without_error_or_inactive_samples_says_none():
     lines = format_breakdown(error_breakdown(pred, truth))
     assert len(lines) == 1 + len(NAMES)
     assert lines[9].split()[:6] == ["to_L", "3", "1.733", "0.500", "-1.733", "33.3"]
+
+
+def test_paper_ratio_by_hand():
+    from kitti_affordance.core.indicators import inactive_values
+    from kitti_affordance.eval.table1 import paper_ratio
+
+    truth = np.tile(inactive_values(), (2, 1))
+    truth[:, INDEX["toMarking_ML"]], truth[:, INDEX["toMarking_MR"]] = -1.8, 1.8
+    pred = truth.copy()
+    pred[:, INDEX["angle"]] += [0.033, -0.033]  # the paper's angle MAE exactly: ratio 1
+    pred[:, INDEX["toMarking_ML"]] += 0.31  # twice the paper's 0.155: ratio 2
+    # three scored columns (angle, to_ML, to_MR at 0): (1 + 2 + 0) / 3; the 10 with no scored sample are left out
+    assert paper_ratio(pred, truth) == pytest.approx(1.0)
