@@ -23,4 +23,4 @@ loss: l1
 gated: true
 gate_weight: 0.05
 select_by: table1
-init_from: zoo:affordance  # set E
+init_from: zoo:affordance_e  # set E (zoo:affordance until 2026-12-19)
