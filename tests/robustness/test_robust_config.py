@@ -139,6 +139,7 @@ _DPM = ("kitti_affordance.ranging.baselines.dpm.train", "DPMTrainConfig")
 BUNDLED_BY_FILE = {
     "prepare.yaml": ("kitti_affordance.ranging.prepare", "PrepareConfig"),
     "drive.yaml": ("kitti_affordance.driving.drive", "DriveConfig"),
+    "drive_blind_spot.yaml": ("kitti_affordance.driving.drive", "DriveConfig"),
     "perceive.yaml": ("kitti_affordance.driving.perceive", "PerceiveConfig"),
     "fusion.yaml": ("kitti_affordance.ranging.fusion", "FusionConfig"),
     "synthetic.yaml": ("kitti_affordance.sim.export", "SyntheticConfig"),
@@ -153,6 +154,8 @@ BUNDLED_BY_FILE = {
     "affordance.yaml": _AFF, "affordance_small.yaml": _AFF, "affordance_light.yaml": _AFF,
     "affordance_mirror.yaml": _AFF, "affordance_mirror_32k.yaml": _AFF, "affordance_l1_finetune.yaml": _AFF,
     "affordance_2x_data_finetune.yaml": _AFF, "affordance_3x_data_finetune.yaml": _AFF,
+    "affordance_gated_finetune.yaml": _AFF, "affordance_gated_w02_finetune.yaml": _AFF,
+    "affordance_gated_l1_finetune.yaml": _AFF,
     "reflex.yaml": _AFF, "reflex_light.yaml": _AFF,
 }
 BUNDLED = [(name, *mc) for name, mc in sorted(BUNDLED_BY_FILE.items())]
