@@ -12,14 +12,6 @@ from kitti_affordance.driving.collect import CollectConfig, collect_driving
 from kitti_affordance.driving.nets import DrivingSamples, read_driving_set
 
 
-@pytest.fixture(scope="module")
-def collected(tmp_path_factory):
-    out = tmp_path_factory.mktemp("drv")
-    cfg = CollectConfig(episode_steps=40, record_every=4, split_cycle=("train", "val", "test"), drift_prob=0.2)
-    collect_driving(out, 24, seed=3, config=cfg, progress=False)
-    return out
-
-
 def test_layout_and_labels(collected):
     images, labels = read_driving_set(collected)
     assert images.shape == (24, 210, 280, 3) and images.dtype == np.uint8

@@ -9,7 +9,6 @@ import torch
 import yaml
 
 from kitti_affordance.core.indicators import INDEX, inactive_values
-from kitti_affordance.driving.collect import CollectConfig, collect_driving
 from kitti_affordance.driving.gates import GATED_OUT_DIM, GatedLoss, decode_gated, gate_flags, gated_targets
 
 
@@ -71,14 +70,6 @@ def test_loss_by_hand():
     assert float(GatedLoss("euclidean", 0.5)(pred, target)) == pytest.approx(0.02 + 0.5 * 17 * np.log(2), rel=1e-5)
     with pytest.raises(ValueError):
         GatedLoss("huber")
-
-
-@pytest.fixture(scope="module")
-def collected(tmp_path_factory):
-    out = tmp_path_factory.mktemp("drv")
-    cfg = CollectConfig(episode_steps=40, record_every=4, split_cycle=("train", "val", "test"), drift_prob=0.2)
-    collect_driving(out, 24, seed=3, config=cfg, progress=False)
-    return out
 
 
 def test_gated_fine_tune_from_a_plain_net_selected_on_table1(collected, tmp_path):
