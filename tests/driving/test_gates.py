@@ -112,3 +112,16 @@ def test_gated_is_refused_for_the_reflex_net(collected, tmp_path, capsys):
     (tmp_path / "r.yaml").write_text(yaml.safe_dump({"kind": "reflex", "gated": True, "iterations": 1}))
     assert train_main([str(tmp_path / "r.yaml"), "--data", str(collected), "--work-dir", str(tmp_path / "r")]) == 2
     assert "r.yaml" in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("model", ["small", "paper"])
+def test_both_nets_carry_the_gate_on_their_256_features(model):
+    from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net
+
+    net = build_affordance_net(AffordanceSpec(model=model, width=0.25, gated=True)).eval()
+    assert tuple(net.gate.weight.shape) == (17, 256)
+    with torch.no_grad():
+        out = net(torch.zeros(2, 3, 210, 280, dtype=torch.uint8))
+    assert tuple(out.shape) == (2, 30)
+    plain = build_affordance_net(AffordanceSpec(model=model, width=0.25))
+    assert plain.gate is None and not any(k.startswith("gate.") for k in plain.state_dict())
