@@ -21,4 +21,4 @@ loss: l1
 gated: true
 gate_weight: 0.05
 select_by: table1
-init_from: zoo:affordance  # set G3 (zoo:affordance since 2026-12-19)
+init_from: zoo:affordance_g3  # set G3 (zoo:affordance on 2026-12-19 until G4)
