@@ -51,6 +51,8 @@ def torch_load_plain(path: str | Path, what: str = "checkpoint") -> Any:
     (a pickle of arbitrary objects) is one short :class:`BadInput` line naming it."""
     path = Path(path)
     raw = read_input_bytes(path, what)  # missing, a folder, no permission: BadInput naming it
+    if not raw.startswith((b"PK", b"\x80")):  # neither torch.save's zip nor a pickle: empty or cut
+        raise BadInput(path, f"not a readable {what} (empty, cut, or not a torch.save file)")
     try:
         return torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
     except pickle.UnpicklingError:

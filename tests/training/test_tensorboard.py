@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -39,6 +40,10 @@ def test_a_resumed_run_continues_one_curve(tmp_path: Path, prepared: Path) -> No
     cfg.write_text(TINY)
     work = tmp_path / "W"
     train_range(cfg, prepared, work, progress=False, iterations=2)
+    # event files are named by the second they were opened in, then host and pid: a resume in
+    # the same second could sort before the first run's file (as a reader sees them). Real
+    # resumes are seconds apart; so is this one.
+    time.sleep(1.05 - time.time() % 1.0)
     train_range(cfg, prepared, work, progress=False, resume=True)
     sc = _scalars(work)
     assert [s for s, _ in sc["train/loss"]] == [1, 2, 3, 4]  # no step twice, none missing
