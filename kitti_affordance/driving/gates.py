@@ -77,20 +77,23 @@ def regression_mask(flags: torch.Tensor) -> torch.Tensor:
 
 
 class GatedLoss:
-    """``regression + gate_weight · BCE``: the regression (``euclidean``: ½Σ(p − t)², ``l1``: Σ|p − t|,
-    normalised units) summed over the indicators whose truth is a value (:func:`regression_mask`),
+    """``regression + gate_weight · BCE``: the regression loss of :mod:`kitti_affordance.training.loop`
+    (``euclidean``: ½Σ(p − t)², ``l1``: Σ|p − t|, normalised units) over the indicators whose truth
+    is a value (:func:`regression_mask`; the others are zeroed on both sides, so they add nothing),
     the binary cross-entropy summed over the 17 logits; both averaged over the batch."""
 
     def __init__(self, regression: str = "euclidean", gate_weight: float = 0.1) -> None:
-        if regression not in ("euclidean", "l1"):
-            raise ValueError(f"unknown regression loss {regression!r}; known: euclidean, l1")
-        self.regression, self.gate_weight = regression, gate_weight
+        from kitti_affordance.training.loop import euclidean_loss, l1_loss
+
+        losses = {"euclidean": euclidean_loss, "l1": l1_loss}
+        if regression not in losses:
+            raise ValueError(f"unknown regression loss {regression!r}; known: {', '.join(losses)}")
+        self.regression, self.gate_weight = losses[regression], gate_weight
 
     def __call__(self, pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         pred, target = pred.float(), target.float()
-        diff = pred[:, :N_INDICATORS] - target[:, :N_INDICATORS]
-        per = 0.5 * diff.pow(2) if self.regression == "euclidean" else diff.abs()
-        reg = (per * regression_mask(target[:, N_INDICATORS:])).sum(dim=1).mean()
+        mask = regression_mask(target[:, N_INDICATORS:])
+        reg = self.regression(pred[:, :N_INDICATORS] * mask, target[:, :N_INDICATORS] * mask)
         bce = nn.functional.binary_cross_entropy_with_logits(pred[:, N_INDICATORS:], target[:, N_INDICATORS:],
                                                              reduction="none").sum(dim=1).mean()
         return reg + self.gate_weight * bce
