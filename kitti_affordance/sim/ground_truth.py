@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from kitti_affordance.core.indicators import DIST_CAP, IN_LANE_MIN, INDEX, ON_MARKING_MAX, inactive_values
-from kitti_affordance.sim.kernels import lane_gaps_kernel
+from kitti_affordance.sim.kernels import _occupy_row, lane_gaps_kernel
 
 
 def lane_gaps(n_lanes: int, lane_width: float, host_s: float, host_d: float, host_length: float,
@@ -98,17 +98,14 @@ def lanes_occupied_alongside(n_lanes: int, lane_width: float, host_s: float, hos
         ────────────────────────────────────────
               right lane (i−1)
     """
-    s, d = np.asarray(cars_s, np.float64), np.asarray(cars_d, np.float64)
-    half_l, half_w = 0.5 * np.asarray(cars_length, np.float64), 0.5 * np.asarray(cars_width, np.float64)
+    s, half_l = np.asarray(cars_s, np.float64), 0.5 * np.asarray(cars_length, np.float64)
     beside = ((s + half_l > host_s - 0.5 * host_length - behind_m)
               & (s - half_l < host_s + 0.5 * host_length + ahead_m))
-    W = float(lane_width)
-    lane = math.floor(host_d / W)
-
-    def occupied(k: int) -> bool:
-        if not 0 <= k < n_lanes:
-            return False
-        overlap = np.minimum(d + half_w, (k + 1) * W) - np.maximum(d - half_w, k * W)
-        return bool(np.any(beside & ((overlap > occupy_m) | (np.floor(d / W) == k))))
-
-    return occupied(lane + 1), occupied(lane - 1)
+    occupied = np.zeros(int(n_lanes), np.bool_)
+    row = np.zeros(int(n_lanes), np.bool_)
+    for i in np.flatnonzero(beside):  # the few cars beside; the lane rule of the gaps (kernels._occupy_row)
+        _occupy_row(float(cars_d[i]), float(cars_width[i]), float(lane_width), int(n_lanes), float(occupy_m), row)
+        occupied |= row
+    lane = math.floor(host_d / lane_width)
+    side = lambda k: bool(0 <= k < n_lanes and occupied[k])  # noqa: E731
+    return side(lane + 1), side(lane - 1)
