@@ -178,48 +178,73 @@ class Controller:
         lane left / right of the host is occupied beside it (a blind-spot sensor,
         :meth:`kitti_affordance.sim.world.World.occupied_alongside`); no lane change starts
         towards an occupied side, and one not yet across the marking is given up."""
-        cfg = self.config
         ind = np.asarray(indicators, dtype=float)
         act = active_mask(ind)
-        self.t += cfg.dt
+        self.t += self.config.dt
+        in_lane = bool(act[INDEX["toMarking_ML"]] and act[INDEX["toMarking_MR"]])
+        self._note_close_cars(ind, act, in_lane)
+        self._maybe_start_change(ind, act, in_lane, alongside)
+        self._maybe_abort_change(ind, act, alongside)
+        x_c = self._target_offset(ind, act)
+        self._maybe_end_change(x_c, in_lane)
+        steer = self._steer(float(ind[INDEX["angle"]]), x_c, speed)
+        throttle, brake = self._pedals(ind, act, speed)
+        return Command(steer=steer, throttle=throttle, brake=brake)
+
+    def _note_close_cars(self, ind: np.ndarray, act: np.ndarray, in_lane: bool) -> None:
+        """Overtake timers: a close car in an adjacent lane blocks a change to it for a while."""
+        if not in_lane:
+            return
+        if act[INDEX["dist_LL"]] and ind[INDEX["dist_LL"]] < self.config.seen_close_m:
+            self.last_left_close_t = self.t
+        if act[INDEX["dist_RR"]] and ind[INDEX["dist_RR"]] < self.config.seen_close_m:
+            self.last_right_close_t = self.t
+
+    def _maybe_start_change(self, ind: np.ndarray, act: np.ndarray, in_lane: bool,
+                            alongside: tuple[bool, bool] | None) -> None:
+        """Behind a slower car in the lane: start a change to a free adjacent lane (left first),
+        else slow down behind it (``self.slowing``)."""
+        cfg = self.config
         g = lambda n: float(ind[INDEX[n]])  # noqa: E731
         a = lambda n: bool(act[INDEX[n]])  # noqa: E731
-        in_lane = a("toMarking_ML") and a("toMarking_MR")
-
-        if in_lane:  # overtake timers: a close car in an adjacent lane blocks it for a while
-            if a("dist_LL") and g("dist_LL") < cfg.seen_close_m:
-                self.last_left_close_t = self.t
-            if a("dist_RR") and g("dist_RR") < cfg.seen_close_m:
-                self.last_right_close_t = self.t
-
         self.slowing = False
-        if self.mode == KEEP and in_lane and a("dist_MM") and g("dist_MM") < cfg.approach_gap_m:
-            allowed = self.t - self.last_change_t > cfg.lane_change_cooldown_s
-            need = max(cfg.free_gap_m, g("dist_MM") + 10.0)
-            side_free = (True, True) if alongside is None else (not alongside[0], not alongside[1])
-            left_ok = (allowed and side_free[0] and a("toMarking_LL") and a("dist_LL") and g("dist_LL") > need
-                       and self.t - self.last_left_close_t > cfg.overtake_timer_s)
-            right_ok = (allowed and side_free[1] and a("toMarking_RR") and a("dist_RR") and g("dist_RR") > need
-                        and self.t - self.last_right_close_t > cfg.overtake_timer_s)
-            if left_ok or right_ok:
-                self.mode = LEFT if left_ok else RIGHT
-                self.crossed = False
-                self.lane_changes_started += 1
-            else:
-                self.slowing = True
+        if not (self.mode == KEEP and in_lane and a("dist_MM") and g("dist_MM") < cfg.approach_gap_m):
+            return
+        allowed = self.t - self.last_change_t > cfg.lane_change_cooldown_s
+        need = max(cfg.free_gap_m, g("dist_MM") + 10.0)
+        side_free = (True, True) if alongside is None else (not alongside[0], not alongside[1])
+        left_ok = (allowed and side_free[0] and a("toMarking_LL") and a("dist_LL") and g("dist_LL") > need
+                   and self.t - self.last_left_close_t > cfg.overtake_timer_s)
+        right_ok = (allowed and side_free[1] and a("toMarking_RR") and a("dist_RR") and g("dist_RR") > need
+                    and self.t - self.last_right_close_t > cfg.overtake_timer_s)
+        if left_ok or right_ok:
+            self.mode = LEFT if left_ok else RIGHT
+            self.crossed = False
+            self.lane_changes_started += 1
+        else:
+            self.slowing = True
 
+    def _maybe_abort_change(self, ind: np.ndarray, act: np.ndarray, alongside: tuple[bool, bool] | None) -> None:
+        """A change not yet across the marking is given up when a car moved into the objective
+        lane ahead (gap under ``abort_gap_m``) or, with the sensor, is beside the host there."""
         side_taken = alongside is not None and alongside[0 if self.mode == LEFT else 1]
-        if self.mode != KEEP and not self.crossed and (self._objective_gap(ind, act) < cfg.abort_gap_m or side_taken):
-            self.mode = KEEP  # a car moved into the objective lane (or was beside): back to the lane
+        if self.mode != KEEP and not self.crossed and (self._objective_gap(ind, act) < self.config.abort_gap_m
+                                                       or side_taken):
+            self.mode = KEEP
             self.last_change_t = self.t
             self.aborted += 1
 
-        x_c = self._target_offset(ind, act)
+    def _maybe_end_change(self, x_c: float | None, in_lane: bool) -> None:
+        """A change is done once across the marking and within ``lane_change_done_m`` of the new centre."""
         if self.mode != KEEP and self.crossed and in_lane and x_c is not None \
-                and abs(x_c) < cfg.lane_change_done_m:
+                and abs(x_c) < self.config.lane_change_done_m:
             self.mode = KEEP
             self.last_change_t = self.t
-        angle = g("angle")
+
+    def _steer(self, angle: float, x_c: float | None, speed: float) -> float:
+        """Steering angle (rad, + left): ``steer_gain · (angle − x_c / lane_width)``, the centre
+        term clamped, the whole limited by ``max_steer_rad`` and the lateral acceleration at ``speed``."""
+        cfg = self.config
         w = max(self.lane_width, 1.0)
         centre = 0.0 if x_c is None else _clamp(x_c / w, -cfg.max_center_term, cfg.max_center_term)
         steer = cfg.steer_gain * (angle - centre)
@@ -227,7 +252,13 @@ class Controller:
         lim = min(cfg.max_steer_rad, cfg.max_lat_accel * cfg.wheelbase_m / max(v, 1.0) ** 2)
         steer = _clamp(steer, -lim, lim)
         self._steers.append(abs(steer))
+        return steer
 
+    def _pedals(self, ind: np.ndarray, act: np.ndarray, speed: float) -> tuple[float, float]:
+        """(throttle, brake) in [0, 1] towards the desired speed: ``v_max``, lowered on curves (the
+        recent mean steering) and behind the lead car (optimal-velocity law)."""
+        cfg = self.config
+        v = max(float(speed), 0.0)
         v_max = cfg.v_max_kmh / 3.6
         v_des = v_max
         mean_steer = float(np.mean(self._steers))
@@ -238,9 +269,7 @@ class Controller:
         v_des = min(v_des, v_car)
         # only a car ahead makes an emergency; curves and lane changes slow down comfortably
         acc = self._smooth_accel(cfg.speed_gain * (v_des - v), v - v_car > cfg.emergency_speed_error)
-        throttle = _clamp(acc / cfg.max_accel, 0.0, 1.0)
-        brake = _clamp(-acc / cfg.max_decel, 0.0, 1.0)
-        return Command(steer=steer, throttle=throttle, brake=brake)
+        return _clamp(acc / cfg.max_accel, 0.0, 1.0), _clamp(-acc / cfg.max_decel, 0.0, 1.0)
 
     def _smooth_accel(self, acc_des: float, emergency: bool) -> float:
         """The acceleration command (m/s²): ``acc_des`` clipped to the comfortable braking and
