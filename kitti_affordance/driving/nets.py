@@ -16,6 +16,7 @@ FC 256, out; ``input_scale`` resizes the image inside it first). A collected set
 
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -190,6 +191,8 @@ class DrivingSamples(Dataset):
 
     def __init__(self, root: str | Path, task: str, split: str, mirror: bool = False, gated: bool = False) -> None:
         self.images, labels = read_driving_set(root)
+        self._fd: int | None = None
+        self._fd_pid: int | None = None
         self.rows = np.flatnonzero(labels["split"].to_numpy() == split)
         lab = labels.iloc[self.rows]
         self.physical = lab[list(NAMES)].to_numpy()
@@ -208,9 +211,37 @@ class DrivingSamples(Dataset):
 
     def __getitem__(self, i: int) -> tuple[torch.Tensor, torch.Tensor]:
         n = len(self.rows)
-        img = self.images[self.rows[i % n]]
-        img = np.array(img[:, ::-1] if i >= n else img)  # a writable copy of the memmap row
+        row = int(self.rows[i % n])
+        img = self._read_row(row) if self.images.flags.c_contiguous else np.array(self.images[row])
+        if i >= n:
+            img = np.ascontiguousarray(img[:, ::-1])
         return torch.from_numpy(img).permute(2, 0, 1), torch.from_numpy(self.targets[i])
+
+    def _read_row(self, row: int) -> np.ndarray:
+        """Frame ``row`` (210×280×3 uint8, a fresh array) by one ``pread`` of its bytes from
+        ``images.npy``, with the kernel's readahead off for the file (``POSIX_FADV_RANDOM``).
+
+        A page fault on the memmap instead reads the device's whole readahead window around the
+        page (``read_ahead_kb``, 8 MB on this project's machines: ~47 frames for the one asked),
+        which is what bounded training on a set larger than the page cache (drv200, 35 GB; the
+        figures in benchmarks/README.md "Training reads"). The file is opened once per process
+        (``pread`` takes no file position, so forked loader workers could share it; a spawned one
+        opens its own)."""
+        if self._fd is None or self._fd_pid != os.getpid():
+            self._fd, self._fd_pid = os.open(self.images.filename, os.O_RDONLY), os.getpid()
+            os.posix_fadvise(self._fd, 0, 0, os.POSIX_FADV_RANDOM)
+        out = np.empty(self.images.shape[1:], dtype=np.uint8)
+        offset = self.images.offset + row * out.nbytes
+        if os.preadv(self._fd, [out], offset) != out.nbytes:
+            raise BadInput(self.images.filename, f"frame {row} is cut short (the file changed after it was opened)")
+        return out
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_fd": None, "_fd_pid": None}
+
+    def __del__(self) -> None:
+        if getattr(self, "_fd", None) is not None and self._fd_pid == os.getpid():
+            os.close(self._fd)
 
 
 class AffordancePredictor:

@@ -76,6 +76,36 @@ def test_mirrored_samples_are_flipped_frames_with_swapped_targets(collected):
         assert float(reflex[i][1][0] + reflex_m[n + i][1][0]) == pytest.approx(1.0, abs=1e-6)
 
 
+def test_samples_read_each_frame_as_stored_also_in_forked_workers(collected, tmp_path):
+    """Items are read by one ``pread`` a frame (not through the memmap): each equals the frame
+    that ``np.load`` gives for its row (flipped for the mirrored half), in this process and in
+    forked DataLoader workers; a file cut after the set was opened is one clear error."""
+    from torch.utils.data import DataLoader
+
+    from kitti_affordance.core.errors import BadInput
+
+    whole = np.load(collected / "images.npy")  # the plain reader, no memmap
+    twin = DrivingSamples(collected, "affordance", "val", mirror=True)
+    n = len(twin.rows)
+    expected = np.concatenate([whole[twin.rows], whole[twin.rows][:, :, ::-1]])
+    got = np.stack([twin[i][0].permute(1, 2, 0).numpy() for i in range(2 * n)])
+    np.testing.assert_array_equal(got, expected)
+    loader = DataLoader(twin, batch_size=4, num_workers=2, multiprocessing_context="fork")
+    batches = torch.cat([x for x, _ in loader]).permute(0, 2, 3, 1).numpy()
+    np.testing.assert_array_equal(batches, expected)
+
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    for name in ("images.npy", "labels.parquet"):
+        (cut / name).write_bytes((collected / name).read_bytes())
+    ds = DrivingSamples(cut, "affordance", "test")
+    with open(cut / "images.npy", "r+b") as f:
+        f.truncate(128 + 210 * 280 * 3 * 21)  # the header, then 21 of the 24 frames
+    assert ds.rows.max() >= 21
+    with pytest.raises(BadInput, match=r"images\.npy.*cut short"):
+        ds[int(np.flatnonzero(ds.rows >= 21)[0])]
+
+
 def test_train_affordance_then_drive_convnet(collected, tmp_path):
     from kitti_affordance.cli.drive import main as drive_main
     from kitti_affordance.cli.train import main as train_main
