@@ -2,66 +2,66 @@ name: affordance
 file: affordance.pt
 kind: affordance
 description: 'The light affordance ConvNet (small net, width 0.5, input_scale 0.5) with gated outputs
-  (issue 17''s seventh CPU step, set G4; an option beyond the paper, docs/driving.md ''Gated outputs''):
+  (issue 17''s eighth CPU step, set G5; an option beyond the paper, docs/driving.md ''Gated outputs''):
   17 state logits (12 active, 5 car within 60 m) beside the 13 regressions, each regression trained only
-  where its truth is a value, with the absolute loss. Set G3 (zoo:affordance_g3: zoo:affordance_e fine-tuned
-  with configs/affordance_gated_l1_finetune.yaml) trained 8,000 iterations more (configs/affordance_gated_l1_continue.yaml:
-  a fresh Adam at lr 1e-4, cosine to 0) on drv100''s 70,339 training frames, each also mirrored (drv100''s
-  first 252 roads are drv50''s, so drv50''s val and test roads stay val and test); best.pt picked on val
-  by Table 1''s mean ratio to the paper''s row (0.852 at 8,000 on 2,000 of drv100''s val samples). On
-  drv50''s val under G3 on all 13 columns; development roads 0-4: 0 collisions, p95 centre offset <= 0.192
-  m; so it replaced G3 as zoo:affordance on 2026-12-19. Test: 9 of 13 columns at or under the paper''s
-  ConvNet (mean ratio 0.929); 200 km of evaluation roads 1000-1009: 0 collisions, 0 s off road, p95 centre
-  offset 0.087-0.210 m, smallest gap 6.71 m. The default of drive --perception convnet and perceive (docs/results.md).'
+  where its truth is a value, with the absolute loss. Set G4 (zoo:affordance_g4) trained further with
+  configs/affordance_gated_l1_200k.yaml (a fresh Adam at lr 1e-4, cosine to 0 over 8,000 iterations) on
+  drv200''s 140,008 training frames, each also mirrored (twice drv100''s roads; the split is by road,
+  so drv50''s val and test roads stay val and test); best.pt picked on val by Table 1''s mean ratio to
+  the paper''s row (0.883 at 3,000 on 2,000 of drv200''s val samples; G4 there 0.934). On drv50''s val
+  mean ratio 0.823 (G4 0.830), better on 8 columns and worse on 4 (to_RR and the on-marking system); development
+  roads 0-4: 0 collisions, p95 centre offset <= 0.155 m, smallest gap 9.03 m (G4 2.40 m); so it replaced
+  G4 as zoo:affordance on 2026-12-21. Test: 9 of 13 columns at or under the paper''s ConvNet (mean ratio
+  0.897); 200 km of evaluation roads 1000-1009: 0 collisions, 0 s off road, p95 centre offset 0.114-0.189
+  m, smallest gap 6.80 m. The default of drive --perception convnet and perceive (docs/results.md).'
 data:
-  command: collect_driving --out drv100 --frames 100000 --seed 31 --workers 2 (configs/collect_driving.yaml;
-    221.8 s on 2026-12-18 with a test run beside it); its first 50,000 frames are drv50's (collect_driving
-    --out drv50 --frames 50000 --seed 31 --workers 2)
+  command: collect_driving --out drv200 --frames 200000 --seed 31 --workers 2 (configs/collect_driving.yaml;
+    13 min 45 s on 2026-12-21, OMP_NUM_THREADS=1); its first 50,000 frames are drv50's (collect_driving
+    --out drv50 --frames 50000 --seed 31 --workers 2; labels checked equal)
   seed: 31
   frames:
-    train: 70339
-    val: 10000
-    test: 19661
-  roads: 'train 352 roads, val 50, test 100: collect report.json; scored on drv50''s 9,844 test frames
-    (its 50 test roads, 4 ... 249)'
+    train: 140008
+    val: 20200
+    test: 39792
+  roads: 'train 705 roads, val 101, test 201: collect report.json; scored on drv50''s 9,844 test frames
+    (its 50 test roads)'
 training:
-  command: OMP_NUM_THREADS=2 train configs/affordance_gated_l1_continue.yaml --data drv100 --work-dir
-    aff_g4
-  config: configs/affordance_gated_l1_continue.yaml
-  init_from: zoo:affordance_g3 (set G3, sha256 5559aaa498e868f249dbf19c87c464f6421cd67f898c56b15e6c482ebe684cfe)
-  machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; the fresh-clone CI run beside its
-    first 9 minutes (00:46-01:10 UTC)
-  iterations: 8000
-  minutes: 23.5
+  command: OMP_NUM_THREADS=2 train configs/affordance_gated_l1_200k.yaml --data drv200 --work-dir aff_g5
+  config: configs/affordance_gated_l1_200k.yaml
+  init_from: zoo:affordance_g4 (set G4, sha256 304a8695e972f9888b23224ec21b0a3050ea5383aa8a8301408f89aa1bdd9dcd)
+  machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing else beside it (2.1-3.9 it/s,
+    the machine's speed varied)
+  iterations: 3000
+  minutes: 53.1
   stopped: iterations done
-  best_val: 0.8520670467321729
+  best_val: 0.8832234460094722
 metrics:
   split: test
   values:
-    mae_angle: 0.0143
-    mae_toMarking_LL: 0.2437
-    mae_toMarking_ML: 0.1007
-    mae_toMarking_MR: 0.1117
-    mae_toMarking_RR: 0.2666
-    mae_dist_LL: 4.6217
-    mae_dist_MM: 3.5932
-    mae_dist_RR: 4.5051
-    mae_toMarking_L: 0.4485
-    mae_toMarking_M: 0.2487
-    mae_toMarking_R: 0.4089
-    mae_dist_L: 8.476
-    mae_dist_R: 7.8073
+    mae_angle: 0.0146
+    mae_toMarking_LL: 0.2426
+    mae_toMarking_ML: 0.0952
+    mae_toMarking_MR: 0.1066
+    mae_toMarking_RR: 0.2563
+    mae_dist_LL: 4.4212
+    mae_dist_MM: 3.5186
+    mae_dist_RR: 4.5142
+    mae_toMarking_L: 0.4584
+    mae_toMarking_M: 0.2264
+    mae_toMarking_R: 0.3725
+    mae_dist_L: 8.1544
+    mae_dist_R: 7.3972
     drive_km: 200.01
     drive_collisions: 0
     drive_collisions_per_100km: 0.0
     drive_offroad_s: 0.0
-    drive_p95_center_offset_max_m: 0.21
-    drive_min_gap_m: 6.71
+    drive_p95_center_offset_max_m: 0.189
+    drive_min_gap_m: 6.8
   note: Table 1 layout (angle rad, the rest m) on drv50's 9,844 test frames (50 test roads); drive on
     evaluation roads 1000-1009, 20 km each, without the blind-spot sensor
-  command: evaluate --affordance aff_g4/best.pt --data drv50 --out eval_G4_test; drive --perception convnet
-    --checkpoint aff_g4/best.pt --km 20 --seeds 1000-1004 --out drive_G4_a/drive.json (and 1005-1009 into
-    drive_G4_b, beside it)
-code: main 7f06603
+  command: evaluate --affordance aff_g5/best.pt --data drv50 --out eval_G5_test; drive --perception convnet
+    --checkpoint aff_g5/best.pt --km 20 --seeds 1000-1004 --out drive_G5_a/drive.json (and 1005-1009 into
+    drive_G5_b, beside it)
+code: main 938e9f5
 size_bytes: 787319
-sha256: 304a8695e972f9888b23224ec21b0a3050ea5383aa8a8301408f89aa1bdd9dcd
+sha256: 1abcba9f8766f7c807a8ce4160efb79e8261c4c58b79e102358c4b500fcfd209

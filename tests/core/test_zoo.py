@@ -14,10 +14,10 @@ import kitti_affordance.core.zoo as zoo
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.resources import package_dir
 
-SHIPPED = ("near", "far", "affordance", "affordance_g3", "affordance_e", "affordance_l1", "affordance_c32", "reflex", "dpm")
+SHIPPED = ("near", "far", "affordance", "affordance_g4", "affordance_g3", "affordance_e", "affordance_l1", "affordance_c32", "reflex", "dpm")
 
 
-def test_the_nine_nets_are_shipped_within_40_mb() -> None:
+def test_the_ten_nets_are_shipped_within_40_mb() -> None:
     assert set(zoo.zoo_names()) == set(SHIPPED)
     total = sum(p.stat().st_size for p in zoo.zoo_dir().iterdir() if p.is_file())
     assert total <= 40 * 1024 * 1024
