@@ -4,7 +4,8 @@
 file against its card's sha256 (exit 2 on a mismatch). ``add`` (for maintainers) copies a
 finished run into the zoo: the checkpoint without its optimiser state (or the DPM model.npz),
 and a card = the hand-written provenance of ``--card`` (data and training commands, machine,
-measured metrics) + what the run itself says (iterations, minutes, best val) + size and sha256.
+measured metrics) + what the run itself says (iterations, the shipped weights' iteration, minutes,
+best val) + size and sha256.
 Any command that reads a checkpoint or a detector model takes ``zoo:NAME`` in its place.
 """
 
@@ -95,7 +96,8 @@ def _run_facts(source: Path) -> tuple[Path, dict[str, Any]]:
 
 def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = None) -> dict[str, Any]:
     """Ship the run in ``source`` as ``zoo:<name>``: writes ``<zoo>/<name>.pt|.npz`` and the card
-    ``<zoo>/<name>.yaml``; returns the card."""
+    ``<zoo>/<name>.yaml``; returns the card. Its ``training.iterations`` is how far the run went
+    (report.json's ``iterations_to``), ``best_iteration`` the iteration of the shipped best.pt."""
     import yaml
 
     from kitti_affordance.core.config import read_yaml_mapping
@@ -112,7 +114,8 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
 
         dst = zoo / f"{name}.pt"
         kept = export_weights(src, dst)
-        run = {"kind": kept["kind"], "iterations": kept.get("iteration"), "best_val": kept.get("best_val")}
+        run = {"kind": kept["kind"], "iterations": report.get("iterations_to", kept.get("iteration")),
+               "best_iteration": kept.get("iteration"), "best_val": kept.get("best_val")}
     else:
         from kitti_affordance.ranging.baselines.dpm.model import DPMModel
 
@@ -122,11 +125,12 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         st = report.get("settings") or {}
         rounds = (f"{st.get('root_mining_rounds')} root-mining + {st.get('latent_rounds')} latent rounds on "
                   f"{report.get('train_frames')} train frames") if st else None
-        run = {"kind": "dpm", "iterations": rounds, "best_val": None}
+        run = {"kind": "dpm", "iterations": rounds, "best_iteration": None, "best_val": None}
     minutes = round(float(report["seconds"]) / 60.0, 1) if "seconds" in report else None
     card = {"name": name, "file": dst.name, "kind": run["kind"], "description": given.get("description", ""),
             "data": given.get("data", {}),
-            "training": {**given.get("training", {}), "iterations": run["iterations"], "minutes": minutes,
+            "training": {**given.get("training", {}), "iterations": run["iterations"],
+                         "best_iteration": run["best_iteration"], "minutes": minutes,
                          "stopped": report.get("stopped"), "best_val": run["best_val"]},
             "metrics": given.get("metrics", {}), "code": given.get("code", ""),
             "size_bytes": dst.stat().st_size, "sha256": sha256_file(dst)}

@@ -29,9 +29,10 @@ training:
   command: OMP_NUM_THREADS=2 train configs/affordance_gated_l1_200k.yaml --data drv200 --work-dir aff_g5
   config: configs/affordance_gated_l1_200k.yaml
   init_from: zoo:affordance_g4 (set G4, sha256 304a8695e972f9888b23224ec21b0a3050ea5383aa8a8301408f89aa1bdd9dcd)
-  machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing else beside it (2.1-3.9 it/s,
-    the machine's speed varied)
-  iterations: 3000
+  machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing beside it but one `duplicates`
+    scan of the tree in its first ten minutes (2.1-3.9 it/s, the machine's speed varied)
+  iterations: 8000
+  best_iteration: 3000
   minutes: 53.1
   stopped: iterations done
   best_val: 0.8832234460094722

@@ -28,7 +28,8 @@ training:
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU. The second half (07:57-09:19 UTC,
     82 min) shared the machine with short profiling runs and a 6-minute test suite (its minutes are an
     upper bound)
-  iterations: 31000
+  iterations: 32000
+  best_iteration: 31000
   minutes: 82.3
   stopped: iterations done
   best_val: 1.2289820852430422

@@ -28,7 +28,8 @@ training:
   init_from: zoo:affordance_c32 (set C, sha256 dbaa01321d4b722d648843e04db83aff702d89d3ef9ccd175dc347f4e59142a6)
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing else running (21:27-21:41
     UTC)
-  iterations: 7000
+  iterations: 8000
+  best_iteration: 7000
   minutes: 13.2
   stopped: iterations done
   best_val: 1.3124518955117674

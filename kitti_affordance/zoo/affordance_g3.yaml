@@ -31,7 +31,8 @@ training:
   init_from: zoo:affordance_e (set E, sha256 7acba70d0abb8de46057ac11580eeb59a28d331f02f9bf4fc496d16eaf9799fa)
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; four closed-loop drives of another
     net ran beside its first 8 minutes (23:58-00:22 UTC)
-  iterations: 7000
+  iterations: 8000
+  best_iteration: 7000
   minutes: 24.0
   stopped: iterations done
   best_val: 0.8975974389166923

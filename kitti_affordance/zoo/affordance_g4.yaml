@@ -33,6 +33,7 @@ training:
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; the fresh-clone CI run beside its
     first 9 minutes (00:46-01:10 UTC)
   iterations: 8000
+  best_iteration: 8000
   minutes: 23.5
   stopped: iterations done
   best_val: 0.8520670467321729

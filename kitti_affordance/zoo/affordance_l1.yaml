@@ -24,7 +24,8 @@ training:
   init_from: zoo:affordance_c32, then named zoo:affordance (sha256 dbaa01321d4b722d648843e04db83aff702d89d3ef9ccd175dc347f4e59142a6)
   machine: 2-core AMD EPYC VM (Linux, torch CPU), 2 threads; no GPU; nothing else running (20:39-20:52
     UTC)
-  iterations: 7000
+  iterations: 8000
+  best_iteration: 7000
   minutes: 12.8
   stopped: iterations done
   best_val: 0.9426176933212749

@@ -19,6 +19,7 @@ training:
   machine: '2-core AMD EPYC VM (Linux), 2 threads, no other training (short test runs took about one CPU-minute
     beside it, so the minutes are an upper bound)'
   iterations: 1 root-mining + 1 latent rounds on 3000 train frames
+  best_iteration: null
   minutes: 24.7
   stopped: null
   best_val: null

@@ -19,6 +19,7 @@ training:
   machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
     one core each (OMP_NUM_THREADS=1, nice -n 19), with a developer running tests at times
   iterations: 4000
+  best_iteration: 4000
   minutes: 18.2
   stopped: iterations done
   best_val: 0.7774006128311157

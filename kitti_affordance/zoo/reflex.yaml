@@ -18,6 +18,7 @@ training:
   machine: 2-core AMD EPYC VM (Linux, torch 2.15 CPU); the two lanes of this pipeline ran side by side,
     one core each (OMP_NUM_THREADS=1, nice -n 19)
   iterations: 3000
+  best_iteration: 3000
   minutes: 15.9
   stopped: iterations done
   best_val: 0.010657550136558712

@@ -129,11 +129,42 @@ def test_zoo_add_ships_a_run_with_its_card(tmp_path: Path) -> None:
     shipped = tmp_path / "zoo" / "tiny.pt"
     assert card["sha256"] == hashlib.sha256(shipped.read_bytes()).hexdigest()
     assert card["training"]["iterations"] == 2 and card["training"]["minutes"] is not None
+    assert card["training"]["best_iteration"] == 2
     assert yaml.safe_load((tmp_path / "zoo" / "tiny.yaml").read_text())["sha256"] == card["sha256"]
     full = torch.load(tmp_path / "W" / "best.pt", map_location="cpu", weights_only=True)
     net, _ = load_range_net(shipped)
     assert all(torch.equal(v, full["model"][k]) for k, v in net.state_dict().items())
     assert shipped.stat().st_size < (tmp_path / "W" / "best.pt").stat().st_size
+
+
+def test_zoo_add_card_tells_the_run_length_from_the_shipped_iteration(tmp_path: Path) -> None:
+    """A run that went on past its best (best.pt at 2, the run to 6): the card says both."""
+    import json
+
+    import torch
+    import yaml
+    from tiny_prepared import make_prepared
+
+    from kitti_affordance.cli.zoo import add_to_zoo
+    from kitti_affordance.ranging.train import train_range
+
+    data = tmp_path / "O"
+    make_prepared(data, n_train=4, n_val=2, n_test=1)
+    cfg = tmp_path / "near.yaml"
+    cfg.write_text("kind: near\nmodel: small\nwidth: 0.25\ninput_scale: 0.25\nbatch_size: 4\niterations: 2\n"
+                   "val_every: 2\nlog_every: 1\nworkers: 0\nseed: 1\n")
+    train_range(cfg, data, tmp_path / "W", progress=False)
+    report_path = tmp_path / "W" / "report.json"
+    report = json.loads(report_path.read_text())
+    report["iterations_to"] = 6  # four more iterations that never beat iteration 2 on val
+    report_path.write_text(json.dumps(report))
+    given = tmp_path / "card.yaml"
+    given.write_text(yaml.safe_dump({"data": {"command": "tiny", "seed": 1},
+                                     "training": {"command": "train near.yaml", "machine": "test"}}))
+    card = add_to_zoo("tiny", tmp_path / "W", given, tmp_path / "zoo")
+    best = torch.load(tmp_path / "W" / "best.pt", map_location="cpu", weights_only=True)
+    assert best["iteration"] == 2
+    assert (card["training"]["iterations"], card["training"]["best_iteration"]) == (6, 2)
 
 
 def test_zoo_add_with_a_broken_card_is_one_line_and_ships_nothing(tmp_path: Path, capsys) -> None:
