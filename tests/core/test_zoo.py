@@ -107,6 +107,8 @@ def test_the_zoo_command_lists_verifies_and_refuses_a_bad_file(copied_zoo: Path,
 
 
 def test_zoo_add_ships_a_run_with_its_card(tmp_path: Path) -> None:
+    import json
+
     import torch
     import yaml
     from tiny_prepared import make_prepared
@@ -135,35 +137,11 @@ def test_zoo_add_ships_a_run_with_its_card(tmp_path: Path) -> None:
     net, _ = load_range_net(shipped)
     assert all(torch.equal(v, full["model"][k]) for k, v in net.state_dict().items())
     assert shipped.stat().st_size < (tmp_path / "W" / "best.pt").stat().st_size
-
-
-def test_zoo_add_card_tells_the_run_length_from_the_shipped_iteration(tmp_path: Path) -> None:
-    """A run that went on past its best (best.pt at 2, the run to 6): the card says both."""
-    import json
-
-    import torch
-    import yaml
-    from tiny_prepared import make_prepared
-
-    from kitti_affordance.cli.zoo import add_to_zoo
-    from kitti_affordance.ranging.train import train_range
-
-    data = tmp_path / "O"
-    make_prepared(data, n_train=4, n_val=2, n_test=1)
-    cfg = tmp_path / "near.yaml"
-    cfg.write_text("kind: near\nmodel: small\nwidth: 0.25\ninput_scale: 0.25\nbatch_size: 4\niterations: 2\n"
-                   "val_every: 2\nlog_every: 1\nworkers: 0\nseed: 1\n")
-    train_range(cfg, data, tmp_path / "W", progress=False)
+    # a run that went on past its best (best.pt at 2, the run to 6): the card says both
     report_path = tmp_path / "W" / "report.json"
-    report = json.loads(report_path.read_text())
-    report["iterations_to"] = 6  # four more iterations that never beat iteration 2 on val
-    report_path.write_text(json.dumps(report))
-    given = tmp_path / "card.yaml"
-    given.write_text(yaml.safe_dump({"data": {"command": "tiny", "seed": 1},
-                                     "training": {"command": "train near.yaml", "machine": "test"}}))
+    report_path.write_text(json.dumps({**json.loads(report_path.read_text()), "iterations_to": 6}))
     card = add_to_zoo("tiny", tmp_path / "W", given, tmp_path / "zoo")
-    best = torch.load(tmp_path / "W" / "best.pt", map_location="cpu", weights_only=True)
-    assert best["iteration"] == 2
+    assert full["iteration"] == 2
     assert (card["training"]["iterations"], card["training"]["best_iteration"]) == (6, 2)
 
 
