@@ -14,10 +14,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from kitti_affordance.core.config import at_least, load_config, one_of, positive, ranged
+from kitti_affordance.core.config import at_least, fraction, load_config, one_of, positive, ranged
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import denormalise
 from kitti_affordance.core.zoo import is_zoo_name
+from kitti_affordance.driving.appearance import jitter_appearance
 from kitti_affordance.driving.gates import GatedLoss, decode_gated
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
 from kitti_affordance.eval.table1 import paper_ratio
@@ -62,6 +63,8 @@ class AffordanceTrainConfig:
     gated: bool = False  # affordance: state logits beside the 13 regressions (driving/gates.py; beyond the paper)
     gate_weight: float = at_least(0.1, 0)  # gated: weight of the logits' cross-entropy in the loss
     select_by: str = one_of("mae", "mae", "table1")  # best.pt: val MAE over all outputs | Table 1's mean ratio to the paper
+    colour_jitter: float = ranged(0.0, 0, 1, hi_open=True)  # train: brightness, contrast, saturation ×U[1 − a, 1 + a] per frame (driving/appearance.py)
+    channel_shuffle: float = fraction(0.0)  # train: probability of a random RGB permutation per frame
     init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
 
 
@@ -104,6 +107,16 @@ def _loss(cfg: AffordanceTrainConfig):
     return GatedLoss(cfg.loss, cfg.gate_weight) if cfg.gated else LOSSES[cfg.loss]
 
 
+def _augment(cfg: AffordanceTrainConfig):
+    """The training batches' appearance augmentation of ``cfg`` (None when both knobs are 0)."""
+    if cfg.colour_jitter == 0 and cfg.channel_shuffle == 0:
+        return None
+
+    def augment(images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+        return jitter_appearance(images, cfg.colour_jitter, cfg.channel_shuffle, generator)
+    return augment
+
+
 def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: str | Path,
                      resume: bool = False) -> dict[str, Any]:
     """Train the net of the config's ``kind`` (affordance or reflex) on collected set ``data_root``."""
@@ -131,4 +144,5 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
              len(train_ds), cfg.train_split, len(val_ds), cfg.val_split)
     return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, _loss(cfg), work_dir,
                resume=resume, val_metric=_metric(cfg), model_spec=spec_dict(spec),
-               meta={"task": cfg.kind, "data": str(Path(data_root).resolve())}, config_path=config_path)
+               meta={"task": cfg.kind, "data": str(Path(data_root).resolve())}, config_path=config_path,
+               augment=_augment(cfg))

@@ -298,6 +298,12 @@ def _val_subset(cfg: Any, val_ds: Dataset | None) -> Dataset | None:
     return val_ds
 
 
+def batch_generator(seed: int, iteration: int, rank: int = 0) -> torch.Generator:
+    """The CPU generator of the augmentation draws of ``iteration``'s batch on ``rank``: a function
+    of the three only."""
+    return torch.Generator().manual_seed(int(np.random.SeedSequence([seed, iteration, rank]).generate_state(1)[0]))
+
+
 def _train_step(run: _Run, x: torch.Tensor, y: torch.Tensor,
                 loss_fn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor]) -> tuple[float, float]:
     """One optimiser step on batch ``(x, y)`` at iteration ``run.it``; returns (mean loss over ranks, lr)."""
@@ -413,12 +419,16 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
         loss_fn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor], work_dir: str | Path, *,
         resume: bool = False, val_metric: Callable[[torch.Tensor, torch.Tensor], float] = mean_abs_error,
         model_spec: dict[str, Any] | None = None, meta: dict[str, Any] | None = None,
-        config_path: str | Path | None = None, progress: bool = True) -> dict[str, Any]:
+        config_path: str | Path | None = None, progress: bool = True,
+        augment: Callable[[torch.Tensor, torch.Generator], torch.Tensor] | None = None) -> dict[str, Any]:
     """Train ``model`` on ``train_ds`` (items ``(input, target)``) for ``cfg.iterations``.
 
     ``val_metric(outputs, targets)`` scores the whole ``val_ds`` (lower is better) and picks
     ``best.pt``; ``model_spec`` and ``meta`` (plain dicts) are stored in the checkpoints so the
-    net can be rebuilt. Returns the summary also written to ``report.json``.
+    net can be rebuilt. ``augment(inputs, generator)``, when given, transforms each training batch
+    before the step, drawing from a generator seeded by ``(seed, iteration, rank)`` only (so
+    ``--resume`` stays exact and the global RNG, dropout's, is untouched). Returns the summary
+    also written to ``report.json``.
     """
     t_start = time.time()
     work = Path(work_dir)
@@ -435,7 +445,7 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
         run.net = nn.parallel.DistributedDataParallel(model, device_ids=[device.index] if device.type == "cuda" else None)
     loader = _train_loader(run, train_ds)
     val_ds = _val_subset(cfg, val_ds)
-    stop_reason = _train(run, loader, loss_fn, val_ds, val_metric, t_start, progress)
+    stop_reason = _train(run, loader, loss_fn, val_ds, val_metric, t_start, progress, augment)
     summary = _summary(run, stop_reason, train_ds, val_ds, t_start)
     if d.main:
         write_report(work, summary)
@@ -446,7 +456,8 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
 
 def _train(run: _Run, loader: DataLoader, loss_fn: Callable[[torch.Tensor, torch.Tensor], torch.Tensor],
            val_ds: Dataset | None, val_metric: Callable[[torch.Tensor, torch.Tensor], float],
-           t_start: float, progress: bool) -> str:
+           t_start: float, progress: bool,
+           augment: Callable[[torch.Tensor, torch.Generator], torch.Tensor] | None = None) -> str:
     """Iterate from ``run.it`` to ``cfg.iterations`` (or the time limit); log, validate and
     checkpoint on the way; return why it stopped."""
     cfg = run.cfg
@@ -463,6 +474,8 @@ def _train(run: _Run, loader: DataLoader, loss_fn: Callable[[torch.Tensor, torch
     try:
         while run.it < cfg.iterations:
             x, y = next(data_iter)
+            if augment is not None:
+                x = augment(x, batch_generator(cfg.seed, run.it, run.d.rank))
             loss_f, lr = _train_step(run, x, y, loss_fn)
             run.it += 1
             loss_sum, loss_n, n_log = loss_sum + loss_f, loss_n + 1, n_log + run.per_rank * run.d.world
