@@ -1,5 +1,5 @@
 # train: issue 17's ninth CPU step: appearance augmentation against the held-out textures,
-# body shape and colours of the test roads. Set G5 (zoo:affordance) trained 3,000 iterations
+# body shape and colours of the test roads. Set G5 (zoo:affordance_g5) trained 3,000 iterations
 # more on drv50 (collect_driving --out drv50 --frames 50000 --seed 31) with each training frame's
 # RGB channels permuted (probability 0.5) and its brightness, contrast and saturation scaled by
 # U[0.7, 1.3] (driving/appearance.py); selection on val by Table 1 as before. Its control, the same
@@ -25,6 +25,6 @@ gated: true
 gate_weight: 0.05
 select_by: table1
 max_minutes: 60
-init_from: zoo:affordance  # set G5
+init_from: zoo:affordance_g5  # set G5 (zoo:affordance until G6)
 colour_jitter: 0.3
 channel_shuffle: 0.5

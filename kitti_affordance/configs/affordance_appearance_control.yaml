@@ -1,6 +1,7 @@
 # train: the control of affordance_appearance.yaml: the same run (set G5 + 3,000 iterations on
 # drv50, same seed, schedule and selection) without the appearance augmentation, so that what
-# the augmented run gains is told apart from what the extra iterations give.
+# the augmented run gains is told apart from what the extra iterations give. Its best.pt (1,000) is
+# set G6, zoo:affordance since 2026-12-21 by the rule of docs/results.md "Issue 17, ninth CPU step".
 kind: affordance
 model: small
 width: 0.5
@@ -21,4 +22,4 @@ gated: true
 gate_weight: 0.05
 select_by: table1
 max_minutes: 60
-init_from: zoo:affordance  # set G5
+init_from: zoo:affordance_g5  # set G5 (zoo:affordance until G6)
