@@ -75,6 +75,9 @@ _THR = np.array([np.nan if i.threshold is None else i.threshold for i in INDICAT
 
 
 _INACTIVE = np.nan_to_num(_SENT, nan=0.0)  # built once: called per control step
+_ALWAYS = np.isnan(_SENT)  # angle: no sentinel, always active
+_THR0 = np.nan_to_num(_THR, nan=0.0)
+_SENT_BELOW = np.nan_to_num(_SENT, nan=0.0) < _THR0  # the sentinel lies below the threshold
 
 
 def inactive_values() -> np.ndarray:
@@ -97,9 +100,8 @@ def denormalise(values01: np.ndarray) -> np.ndarray:
 def active_mask(values: np.ndarray) -> np.ndarray:
     """Boolean …×13: which indicators are active (beyond the threshold towards the sentinel → not)."""
     v = np.asarray(values, dtype=np.float64)
-    with np.errstate(invalid="ignore"):
-        beyond = np.where(_SENT < _THR, v <= _THR, v >= _THR)
-    return ~np.where(np.isnan(_SENT), False, beyond)
+    beyond = np.where(_SENT_BELOW, v <= _THR0, v >= _THR0)
+    return ~beyond | _ALWAYS
 
 
 # the indicator each one is read from in the mirrored image, and its sign there

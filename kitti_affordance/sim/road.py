@@ -87,6 +87,7 @@ class Road:
     _k: np.ndarray = field(init=False, repr=False)
     _len: np.ndarray = field(init=False, repr=False)
     _s0_list: list = field(init=False, repr=False)
+    _s0_inner: np.ndarray = field(init=False, repr=False)
     _k_list: list = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -110,6 +111,7 @@ class Road:
         object.__setattr__(self, "_k", np.array([sec.curvature for sec in secs], dtype=np.float64))
         object.__setattr__(self, "_len", np.array([sec.length for sec in secs], dtype=np.float64))
         object.__setattr__(self, "_s0_list", [float(x) for x in s0])
+        object.__setattr__(self, "_s0_inner", s0[1:])
         object.__setattr__(self, "_k_list", [float(x) for x in self._k])
 
     # ------------------------------------------------------------------ sizes
@@ -133,7 +135,9 @@ class Road:
 
     # ------------------------------------------------------------------ along the line
     def _index(self, s: np.ndarray) -> np.ndarray:
-        return np.clip(np.searchsorted(self._s0, s, side="right") - 1, 0, len(self._s0) - 1)
+        """Section of each ``s``: the last one starting at or before it (the first before the road,
+        the last past its end); = ``clip(searchsorted(s0, s, "right") − 1, 0, n − 1)`` in one call."""
+        return np.searchsorted(self._s0_inner, s, side="right")
 
     def _ref(self, s: np.ndarray):
         """(x, y, heading, curvature) of the reference line at ``s`` (arrays)."""

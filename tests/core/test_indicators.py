@@ -4,7 +4,7 @@ the ground truth of the mirrored scene (computed by ``sim.ground_truth``, not by
 import numpy as np
 import pytest
 
-from kitti_affordance.core.indicators import INDEX, NAMES, inactive_values, mirror
+from kitti_affordance.core.indicators import INDEX, INDICATORS, NAMES, active_mask, inactive_values, mirror
 from kitti_affordance.sim.camera import preset
 from kitti_affordance.sim.ground_truth import compute_indicators
 
@@ -70,3 +70,24 @@ def test_flip_is_the_mirror_of_the_torcs_camera():
 
     mirrored = pts * np.array([1.0, -1.0, 1.0])
     np.testing.assert_allclose(columns(pts) + columns(mirrored), cam.width - 1, atol=1e-9)
+
+
+def test_active_mask_follows_each_indicators_threshold():
+    """Inactive when a value lies at or beyond its threshold on the sentinel's side (one rule per
+    indicator read from its definition); ``angle`` always active; NaN counts as active, as before."""
+    rng = np.random.default_rng(0)
+    lo = np.array([i.lo for i in INDICATORS]) - 2.0
+    hi = np.array([i.hi for i in INDICATORS]) + 12.0
+    v = rng.uniform(lo, hi, size=(500, 13))
+    v[:20] = [i.threshold if i.threshold is not None else 0.0 for i in INDICATORS]  # exactly at it
+    v[20:40] = inactive_values()
+    v[40, 3] = np.nan
+    want = np.ones_like(v, dtype=bool)
+    for k, ind in enumerate(INDICATORS):
+        if ind.inactive is None:
+            continue
+        toward_low = ind.inactive < ind.threshold  # e.g. toMarking_LL: −9 m sentinel, −8.2 m threshold
+        want[:, k] = ~((v[:, k] <= ind.threshold) if toward_low else (v[:, k] >= ind.threshold))
+    np.testing.assert_array_equal(active_mask(v), want)
+    assert active_mask(v[40])[3] and not active_mask(v[20:40])[:, 1:].any() and active_mask(v[20:40])[:, 0].all()
+    np.testing.assert_array_equal(active_mask(v[7]), want[7])  # one vector, as the controller passes it

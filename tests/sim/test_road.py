@@ -70,3 +70,12 @@ def test_random_roads_follow_the_issue() -> None:
         np.testing.assert_allclose(s1, s0, atol=1e-6)
         np.testing.assert_allclose(d1, d0, atol=1e-6)
     assert lanes == {1, 2, 3}
+
+
+def test_the_section_of_each_s_by_hand() -> None:
+    """Sections start at 0, 100 and 150 m: an ``s`` belongs to the last one starting at or before it,
+    the first before the road and the last past its end (curvature tells them apart)."""
+    road = Road(n_lanes=1, lane_width=3.5, sections=(Section(100.0, 0.0), Section(50.0, 0.001), Section(200.0, -0.002)))
+    s = [-5.0, 0.0, 99.999, 100.0, 149.0, 150.0, 349.0, 1000.0]
+    np.testing.assert_array_equal(road.curvature(s), [0.0, 0.0, 0.0, 0.001, 0.001, -0.002, -0.002, -0.002])
+    assert [road.curvature_at(x) for x in s] == [0.0, 0.0, 0.0, 0.001, 0.001, -0.002, -0.002, -0.002]
