@@ -72,6 +72,12 @@ def _clamp(v: float, lo: float, hi: float) -> float:
     return float(min(max(v, lo), hi))
 
 
+def _mean(values: deque[float]) -> float:
+    """``float(np.mean(values))`` to the bit (numpy's own pairwise sum, then ÷ n), without
+    ``np.mean``'s conversion of a deque and its per-call checks (called every control step)."""
+    return float(np.add.reduce(np.fromiter(values, np.float64, len(values)))) / len(values)
+
+
 def ov_speed(gap_m: float | np.ndarray, v_max: float, c: float, d: float) -> float | np.ndarray:
     """Optimal-velocity model speed (m/s) for a gap (m): ``v_max·(1 − exp(−c/v_max·gap − d))``, ≥ 0."""
     v = v_max * (1.0 - np.exp(-c / v_max * np.asarray(gap_m, dtype=float) - d))
@@ -261,7 +267,7 @@ class Controller:
         v = max(float(speed), 0.0)
         v_max = cfg.v_max_kmh / 3.6
         v_des = v_max
-        mean_steer = float(np.mean(self._steers))
+        mean_steer = _mean(self._steers)
         if mean_steer > 1e-6:
             v_des = min(v_des, math.sqrt(cfg.curve_lat_accel * cfg.wheelbase_m / mean_steer))
         lead = self._lead_gap(ind, act)

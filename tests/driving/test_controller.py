@@ -180,3 +180,17 @@ def test_the_drive_loop_hands_the_blind_spot_sensor_to_the_controller(blind_spot
     cmd, *_ = _command(_Perception("gt", None, cfg, need_image=False), world, c, cfg, None, want_image=False)
     # 22 m ahead (< 30): change lanes; the paper's rule picks the left, the sensor sees it taken
     assert c.mode == ("right" if blind_spot else "left")
+
+
+def test_the_recent_steering_mean_is_numpys_to_the_bit():
+    """The controller's curve-speed input, the mean of its last ≤ 10 |steering| values, equals
+    ``np.mean`` of the same deque exactly (any last-bit change would move every recorded drive)."""
+    from collections import deque
+
+    from kitti_affordance.driving.controller import _mean
+
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        n = int(rng.integers(1, 11))
+        d = deque((abs(float(x)) * 10.0 ** float(rng.uniform(-8, 1)) for x in rng.normal(size=n)), maxlen=10)
+        assert _mean(d) == float(np.mean(d))
