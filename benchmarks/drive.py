@@ -1,7 +1,7 @@
 """Closed-loop steps/s (run by hand): gt (no rendering), and render + affordance ConvNet
 inference (small nets, the light one of configs/affordance_light.yaml among them, and the paper net; untrained weights: the speed does not depend on them) on CPU,
-batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; and the
-render alone.
+batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; the light gated
+net with mirror test-time averaging (``mirror_tta``: the net twice a step); and the render alone.
 
     .venv/bin/python benchmarks/drive.py [--steps 300]
 """
@@ -59,6 +59,10 @@ def main() -> None:
                 net = net.to(memory_format=torch.channels_last)
             r = run(max(50, args.steps // 3), AffordancePredictor(net, spec))
             print(f"render + {model} net (width {width}, input_scale {scale}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+    spec = AffordanceSpec(task="affordance", model="small", width=0.5, input_scale=0.5, gated=True)
+    for tta in (False, True):
+        r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
+        print(f"render + small gated net (width 0.5, input_scale 0.5), mirror_tta {tta}: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
 
 if __name__ == "__main__":

@@ -82,6 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--affordance", type=Path, metavar="CHECKPOINT",
                    help="affordance ConvNet checkpoint: its Table 1 row (per-indicator MAE) on the --split "
                         "of --data (a collect_driving folder)")
+    g.add_argument("--mirror-tta", action="store_true",
+                   help="--affordance: also read each frame flipped left-right and average the outputs "
+                        "mirrored back with its own (beyond the paper; docs/driving.md)")
     g = ap.add_argument_group("KITTI 2D average precision of a results folder (the official rules)")
     g.add_argument("--ap", action="store_true", help="AP of --results against --labels, Easy/Moderate/Hard")
     g.add_argument("--labels", type=Path, help="folder of KITTI label files (or a KITTI folder with label_2/)")
@@ -224,7 +227,8 @@ def _affordance(args: argparse.Namespace) -> int:
     from kitti_affordance.driving.evaluate import evaluate_affordance
 
     evaluate_affordance(args.affordance, args.data, args.out, split=args.split or "test",
-                        batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet")
+                        batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet",
+                        mirror_tta=args.mirror_tta)
     return 0
 
 

@@ -111,6 +111,25 @@ _MIRROR_FROM = np.array([INDEX[n] for n in (
 _MIRROR_SIGN = np.array([-1.0, -1, -1, -1, -1, 1, 1, 1, -1, -1, -1, 1, 1])
 
 
+# a mirrored pair's normalisation ranges are mirrored too (lo = −hi of its source where the sign
+# flips, equal where it does not), so a normalised value maps by n → 1 − n or n → n, no clipping
+assert np.allclose(np.where(_MIRROR_SIGN < 0, -_HI[_MIRROR_FROM], _LO[_MIRROR_FROM]), _LO)
+
+
+def mirror_source(name: str) -> str:
+    """The indicator that ``name`` is read from in the horizontally flipped image (``toMarking_LL``
+    → ``toMarking_RR``, ``dist_MM`` → itself)."""
+    return NAMES[_MIRROR_FROM[INDEX[name]]]
+
+
+def mirror_normalised(values01: np.ndarray) -> np.ndarray:
+    """The ConvNet's normalised regressions (…×13, :func:`normalise` units, any value) of the
+    horizontally flipped image, each read as a value (no sentinel rule: the gated net's state
+    comes from its logits): ``n_i ← 1 − n_from(i)`` where :func:`mirror` negates, else ``n_from(i)``."""
+    v = np.asarray(values01, dtype=np.float64)[..., _MIRROR_FROM]
+    return np.where(_MIRROR_SIGN < 0, 1.0 - v, v)
+
+
 def mirror(values: np.ndarray) -> np.ndarray:
     """The indicators (…×13, physical units) of the horizontally flipped image.
 

@@ -51,12 +51,13 @@ def predict_indicators(predictor: Any, images: np.ndarray, rows: np.ndarray, bat
 
 def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Path | None = None,
                         split: str = "test", batch_size: int = 64, device: str | None = None,
-                        method: str = "ConvNet", progress: bool = True) -> dict[str, Any]:
-    """Table 1 row of ``checkpoint`` on split ``split`` of ``data``; prints header + row and where
+                        method: str = "ConvNet", progress: bool = True, mirror_tta: bool = False) -> dict[str, Any]:
+    """Table 1 row of ``checkpoint`` (averaged with its mirrored reading when ``mirror_tta``:
+    :class:`~kitti_affordance.driving.nets.AffordancePredictor`) on split ``split`` of ``data``; prints header + row and where
     the error is (:func:`~kitti_affordance.eval.table1.error_breakdown`), writes ``table1.json``,
     ``error_breakdown.json``, ``predictions.csv`` and ``report.json`` into ``out`` when given.
 
-    Returns ``{"method", "split", "n_samples", "mae", "breakdown", "table", "checkpoint", "data"}``:
+    Returns ``{"method", "split", "n_samples", "mae", "breakdown", "table", "checkpoint", "data", "mirror_tta"}``:
     ``mae`` per indicator ``{"mae", "n"}``, ``breakdown`` per indicator the keys of
     :func:`~kitti_affordance.eval.table1.error_breakdown`, ``table`` the printed Table 1 lines."""
     t0 = time.time()
@@ -65,7 +66,7 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
     if len(rows) == 0:
         raise BadInput(Path(data) / "labels.parquet", f"no samples in split {split!r}")
     dev = device or ("cuda" if torch.cuda.is_available() else "cpu")
-    predictor, task = load_affordance_checkpoint(checkpoint, dev)
+    predictor, task = load_affordance_checkpoint(checkpoint, dev, mirror_tta=mirror_tta)
     if task != "affordance":
         raise BadInput(checkpoint, f"is a {task} checkpoint; --affordance needs an affordance one")
     pred = predict_indicators(predictor, images, rows, batch_size, progress)
@@ -73,7 +74,7 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
     mae, breakdown = table_mae(pred, truth), error_breakdown(pred, truth)
     lines = [format_header(NAMES), format_row(method, mae)]
     result = {"method": method, "split": split, "n_samples": int(len(rows)), "mae": mae, "breakdown": breakdown,
-              "table": lines, "checkpoint": str(checkpoint), "data": str(data)}
+              "table": lines, "checkpoint": str(checkpoint), "data": str(data), "mirror_tta": mirror_tta}
     if out is not None:
         out = Path(out)
         write_json(out / "table1.json", {k: v for k, v in result.items() if k != "breakdown"})
@@ -83,7 +84,7 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
         pred_df.insert(0, "row", rows)
         write_csv(out / "predictions.csv", pred_df)
         write_report(out, {"command": "evaluate", "mode": "affordance",
-                           "inputs": {"checkpoint": str(checkpoint), "data": str(data)},
+                           "inputs": {"checkpoint": str(checkpoint), "data": str(data), "mirror_tta": mirror_tta},
                            "outputs": [str(out / n) for n in ("table1.json", "error_breakdown.json", "predictions.csv")],
                            "did": f"estimated the 13 indicators on {len(rows)} {split} samples; "
                                   f"MAE over active true values (dist_*: true gap in [2, 50] m)",

@@ -35,6 +35,7 @@ from kitti_affordance.core.indicators import (
     active_mask,
     denormalise,
     inactive_values,
+    mirror_normalised,
     normalise,
 )
 
@@ -97,6 +98,32 @@ class GatedLoss:
         bce = nn.functional.binary_cross_entropy_with_logits(pred[:, N_INDICATORS:], target[:, N_INDICATORS:],
                                                              reduction="none").sum(dim=1).mean()
         return reg + self.gate_weight * bce
+
+
+def _mirror_order(names: tuple[str, ...]) -> np.ndarray:
+    """Position in ``names`` of the indicator each one is read from in the mirrored image."""
+    from kitti_affordance.core.indicators import mirror_source
+
+    return np.array([names.index(mirror_source(n)) for n in names])
+
+
+_ACT_FROM = _mirror_order(ACT_NAMES)
+_CAR_FROM = _mirror_order(CAR_NAMES)
+
+
+def mirror_outputs(out: np.ndarray) -> np.ndarray:
+    """An affordance net's raw outputs (N×13 normalised regressions, or N×30 with the gated
+    logits) on a horizontally flipped frame → the outputs of the frame itself: regressions by
+    :func:`~kitti_affordance.core.indicators.mirror_normalised`, each logit taken from its
+    mirrored indicator's (``toMarking_LL``'s activity from ``toMarking_RR``'s, ``dist_L``'s car
+    from ``dist_R``'s …). Its own inverse."""
+    out = np.asarray(out, dtype=np.float64)
+    reg = mirror_normalised(out[:, :N_INDICATORS])
+    if out.shape[1] == N_INDICATORS:
+        return reg
+    n_act = len(ACT_NAMES)
+    act, car = out[:, N_INDICATORS:N_INDICATORS + n_act], out[:, N_INDICATORS + n_act:]
+    return np.concatenate([reg, act[:, _ACT_FROM], car[:, _CAR_FROM]], axis=1)
 
 
 def decode_gated(out: np.ndarray) -> np.ndarray:

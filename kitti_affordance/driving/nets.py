@@ -30,7 +30,7 @@ from torch.utils.data import Dataset
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.indicators import NAMES, denormalise, normalise
 from kitti_affordance.core.indicators import mirror as mirror_indicators
-from kitti_affordance.driving.gates import N_GATES, decode_gated, gated_targets
+from kitti_affordance.driving.gates import N_GATES, decode_gated, gated_targets, mirror_outputs
 from kitti_affordance.sim.camera import TORCS_SIZE
 from kitti_affordance.training.layers import resize_antialiased
 
@@ -246,24 +246,38 @@ class DrivingSamples(Dataset):
 
 class AffordancePredictor:
     """A trained net for the closed loop: ``predict(images N×210×280×3 uint8)`` → physical
-    indicators N×13 (affordance) or steering N×1 in rad (reflex)."""
+    indicators N×13 (affordance) or steering N×1 in rad (reflex).
 
-    def __init__(self, net: nn.Module, spec: AffordanceSpec, device: str = "cpu") -> None:
+    ``mirror_tta`` (an option beyond the paper): the net also reads each frame flipped left–right
+    and its outputs there, mirrored back (:func:`kitti_affordance.driving.gates.mirror_outputs`;
+    reflex: the steering negated), are averaged with the frame's own before decoding — the
+    regressions in normalised units, the state logits as logits. Twice the net's time; exact for
+    the ``torcs`` camera (docs/driving.md "Mirror augmentation")."""
+
+    def __init__(self, net: nn.Module, spec: AffordanceSpec, device: str = "cpu", mirror_tta: bool = False) -> None:
         self.net = net.eval().to(device)
         self.spec = spec
         self.device = device
+        self.mirror_tta = mirror_tta
 
     @torch.no_grad()
     def predict(self, images: np.ndarray) -> np.ndarray:
         x = torch.from_numpy(np.ascontiguousarray(images)).permute(0, 3, 1, 2).to(self.device)
         out = self.net(x).float().cpu().numpy()
         if self.spec.task == "reflex":
-            return unit_to_steer(out)
+            steer = unit_to_steer(out)
+            if self.mirror_tta:
+                steer = 0.5 * (steer - unit_to_steer(self.net(torch.flip(x, dims=[3])).float().cpu().numpy()))
+            return steer
+        if self.mirror_tta:
+            out = 0.5 * (out + mirror_outputs(self.net(torch.flip(x, dims=[3])).float().cpu().numpy()))
         return decode_gated(out) if self.spec.gated else denormalise(out)
 
 
-def load_affordance_checkpoint(path: str | Path, device: str = "cpu") -> tuple[AffordancePredictor, str]:
-    """(predictor, task) from a checkpoint written by ``train`` with kind affordance/reflex."""
+def load_affordance_checkpoint(path: str | Path, device: str = "cpu",
+                               mirror_tta: bool = False) -> tuple[AffordancePredictor, str]:
+    """(predictor, task) from a checkpoint written by ``train`` with kind affordance/reflex
+    (``mirror_tta``: see :class:`AffordancePredictor`)."""
     from kitti_affordance.training.checkpoints import load_checkpoint
 
     ckpt = load_checkpoint(path)
@@ -277,7 +291,7 @@ def load_affordance_checkpoint(path: str | Path, device: str = "cpu") -> tuple[A
     except (TypeError, ValueError, RuntimeError) as err:  # unknown spec keys, shape/key mismatch
         raise BadInput(path, f"weights do not fit the net its model_spec describes (a different model "
                              f"or config): {str(err)[:300]}") from None
-    return AffordancePredictor(net, spec, device), spec.task
+    return AffordancePredictor(net, spec, device, mirror_tta), spec.task
 
 
 def spec_dict(spec: AffordanceSpec) -> dict[str, Any]:

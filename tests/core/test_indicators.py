@@ -4,7 +4,16 @@ the ground truth of the mirrored scene (computed by ``sim.ground_truth``, not by
 import numpy as np
 import pytest
 
-from kitti_affordance.core.indicators import INDEX, INDICATORS, NAMES, active_mask, inactive_values, mirror
+from kitti_affordance.core.indicators import (
+    INDEX,
+    INDICATORS,
+    NAMES,
+    active_mask,
+    inactive_values,
+    mirror,
+    mirror_normalised,
+    normalise,
+)
 from kitti_affordance.sim.camera import preset
 from kitti_affordance.sim.ground_truth import compute_indicators
 
@@ -91,3 +100,22 @@ def test_active_mask_follows_each_indicators_threshold():
     np.testing.assert_array_equal(active_mask(v), want)
     assert active_mask(v[40])[3] and not active_mask(v[20:40])[:, 1:].any() and active_mask(v[20:40])[:, 0].all()
     np.testing.assert_array_equal(active_mask(v[7]), want[7])  # one vector, as the controller passes it
+
+
+def test_mirror_of_normalised_regressions_is_the_physical_mirror():
+    """For active values inside every range, normalising the physical mirror (hand-checked above)
+    equals mirroring the normalised values; twice is the identity, also outside [0.1, 0.9]."""
+    rng = np.random.default_rng(1)
+    lo = np.array([i.lo for i in INDICATORS])
+    hi = np.array([i.hi for i in INDICATORS])
+    thr = np.array([np.nan if i.threshold is None else i.threshold for i in INDICATORS])
+    sent = np.array([np.nan if i.inactive is None else i.inactive for i in INDICATORS])
+    inner_lo = np.where(sent == lo, np.maximum(lo, thr) + 0.01, lo)  # stay clear of the sentinels
+    inner_hi = np.where(sent == hi, np.minimum(hi, thr) - 0.01, hi)
+    v = rng.uniform(inner_lo, inner_hi, size=(300, 13))
+    assert active_mask(v).all()
+    np.testing.assert_allclose(mirror_normalised(normalise(v)), normalise(mirror(v)), atol=1e-12)
+    raw = rng.uniform(-0.5, 1.5, size=(50, 13))
+    np.testing.assert_allclose(mirror_normalised(mirror_normalised(raw)), raw, atol=1e-12)
+    assert mirror_normalised(np.full(13, 0.3))[INDEX["dist_MM"]] == 0.3
+    assert abs(mirror_normalised(np.full(13, 0.3))[INDEX["toMarking_LL"]] - 0.7) < 1e-12

@@ -9,7 +9,16 @@ import torch
 import yaml
 
 from kitti_affordance.core.indicators import INDEX, inactive_values
-from kitti_affordance.driving.gates import GATED_OUT_DIM, GatedLoss, decode_gated, gate_flags, gated_targets
+from kitti_affordance.driving.gates import (
+    ACT_NAMES,
+    CAR_NAMES,
+    GATED_OUT_DIM,
+    GatedLoss,
+    decode_gated,
+    gate_flags,
+    gated_targets,
+    mirror_outputs,
+)
 
 
 def _states() -> np.ndarray:
@@ -104,6 +113,17 @@ def test_gated_fine_tune_from_a_plain_net_selected_on_table1(collected, tmp_path
     pred = np.genfromtxt(out / "predictions.csv", delimiter=",", names=True)
     for n in ("dist_LL", "dist_MM", "dist_RR", "dist_L", "dist_R"):
         assert np.all((pred[n] <= 60.0) | (pred[n] == 75.0)), n
+    # --mirror-tta: recorded, and what it reads of a flipped frame is the mirror of what it reads of
+    # the frame (the plain net's readings are not); the gaps' cap and sentinel rule still holds
+    assert evaluate_main(["--affordance", str(tmp_path / "g" / "best.pt"), "--data", str(collected),
+                          "--split", "val", "--mirror-tta", "--out", str(tmp_path / "ev_tta")]) == 0
+    assert json.loads((tmp_path / "ev_tta" / "table1.json").read_text())["mirror_tta"] is True
+    from kitti_affordance.core.indicators import mirror
+    from kitti_affordance.driving.nets import load_affordance_checkpoint, read_driving_set
+
+    images = np.array(read_driving_set(collected)[0][:6])
+    tta, _ = load_affordance_checkpoint(tmp_path / "g" / "best.pt", mirror_tta=True)
+    np.testing.assert_allclose(tta.predict(images[:, :, ::-1]), mirror(tta.predict(images)), atol=1e-4)
 
 
 def test_gated_is_refused_for_the_reflex_net(collected, tmp_path, capsys):
@@ -125,3 +145,26 @@ def test_both_nets_carry_the_gate_on_their_256_features(model):
     assert tuple(out.shape) == (2, 30)
     plain = build_affordance_net(AffordanceSpec(model=model, width=0.25))
     assert plain.gate is None and not any(k.startswith("gate.") for k in plain.state_dict())
+
+
+def test_mirrored_outputs_by_hand():
+    """Logits follow their indicators across the mirror: toMarking_LL's activity comes from
+    toMarking_RR's, dist_L's car from dist_R's, dist_MM's stays; regressions n → 1 − n where the
+    mirror negates, n → n for gaps. Decoding the mirrored targets of a state gives the mirrored state."""
+    out = np.zeros((1, GATED_OUT_DIM))
+    out[0, INDEX["toMarking_LL"]], out[0, INDEX["dist_L"]] = 0.3, 0.25
+    act = 13 + np.array([ACT_NAMES.index(n) for n in ("toMarking_LL", "toMarking_RR", "dist_MM", "toMarking_L")])
+    out[0, act] = [2.0, -4.0, 1.5, 0.5]
+    car = 13 + len(ACT_NAMES) + np.array([CAR_NAMES.index(n) for n in ("dist_L", "dist_R")])
+    out[0, car] = [1.0, -1.0]
+    m = mirror_outputs(out)
+    assert abs(m[0, INDEX["toMarking_RR"]] - 0.7) < 1e-12 and m[0, INDEX["dist_R"]] == 0.25
+    assert m[0, act].tolist() == [-4.0, 2.0, 1.5, 0.0]  # toMarking_L's from toMarking_R's (0)
+    assert m[0, 13 + ACT_NAMES.index("toMarking_R")] == 0.5
+    assert m[0, car].tolist() == [-1.0, 1.0]
+    np.testing.assert_allclose(mirror_outputs(m), out, atol=1e-12)
+    from kitti_affordance.core.indicators import mirror
+
+    targets = gated_targets(_states())
+    targets[:, 13:] = np.where(targets[:, 13:] > 0.5, 1.0, -1.0)  # flags as logits
+    np.testing.assert_allclose(decode_gated(mirror_outputs(targets)), mirror(decode_gated(targets)), atol=1e-9)

@@ -46,3 +46,41 @@ def test_checkpoint_keeps_input_scale(tmp_path):
         raw = net.eval()(torch.from_numpy(img).permute(0, 3, 1, 2)).numpy()
     assert out.shape == (2, 13)
     np.testing.assert_allclose(out[:, 5], (raw[:, 5] - 0.1) / 0.8 * 75.0, rtol=1e-5, atol=1e-4)
+
+
+class _LeftOrRight(torch.nn.Module):
+    """A stand-in net: output row ``a`` for a frame whose left half is the brighter, ``b`` otherwise."""
+
+    def __init__(self, a: np.ndarray, b: np.ndarray) -> None:
+        super().__init__()
+        self.a, self.b = torch.tensor(a, dtype=torch.float32), torch.tensor(b, dtype=torch.float32)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        left = x[..., :140].float().mean(dim=(1, 2, 3)) > x[..., 140:].float().mean(dim=(1, 2, 3))
+        return torch.where(left[:, None], self.a, self.b)
+
+
+def test_mirror_tta_averages_the_frame_and_its_flip_by_hand():
+    """A frame bright on the left reads row A, its flip row B. With ``mirror_tta`` toMarking_LL is
+    the mean of A's −5.0 m and B's toMarking_RR +5.4 m mirrored (−5.4): −5.2 m, active because the
+    logits average to (2 + (−1))/2 > 0; toMarking_ML is off: (1 + (−3))/2 < 0 (its sentinel −5 m)."""
+    from kitti_affordance.core.indicators import INDEX, normalise
+    from kitti_affordance.driving.gates import ACT_NAMES, GATED_OUT_DIM
+    from kitti_affordance.driving.nets import AffordancePredictor
+
+    phys_a, phys_b = np.zeros(13), np.zeros(13)
+    phys_a[INDEX["toMarking_LL"]], phys_b[INDEX["toMarking_RR"]] = -5.0, 5.4
+    phys_a[INDEX["toMarking_ML"]], phys_b[INDEX["toMarking_MR"]] = -1.0, 2.0
+    a, b = np.zeros(GATED_OUT_DIM), np.zeros(GATED_OUT_DIM)
+    a[:13], b[:13] = normalise(phys_a), normalise(phys_b)
+    for row, name, logit in ((a, "toMarking_LL", 2.0), (b, "toMarking_RR", -1.0),
+                             (a, "toMarking_ML", 1.0), (b, "toMarking_MR", -3.0)):
+        row[13 + ACT_NAMES.index(name)] = logit
+    spec = AffordanceSpec(task="affordance", model="small", gated=True)
+    frame = np.zeros((1, 210, 280, 3), np.uint8)
+    frame[:, :, :140] = 200
+    plain = AffordancePredictor(_LeftOrRight(a, b), spec).predict(frame)[0]
+    tta = AffordancePredictor(_LeftOrRight(a, b), spec, mirror_tta=True).predict(frame)[0]
+    assert abs(plain[INDEX["toMarking_LL"]] + 5.0) < 1e-5 and abs(plain[INDEX["toMarking_ML"]] + 1.0) < 1e-5
+    assert abs(tta[INDEX["toMarking_LL"]] + 5.2) < 1e-5
+    assert tta[INDEX["toMarking_ML"]] == -5.0

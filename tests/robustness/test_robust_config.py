@@ -140,6 +140,7 @@ BUNDLED_BY_FILE = {
     "prepare.yaml": ("kitti_affordance.ranging.prepare", "PrepareConfig"),
     "drive.yaml": ("kitti_affordance.driving.drive", "DriveConfig"),
     "drive_blind_spot.yaml": ("kitti_affordance.driving.drive", "DriveConfig"),
+    "drive_mirror_tta.yaml": ("kitti_affordance.driving.drive", "DriveConfig"),
     "perceive.yaml": ("kitti_affordance.driving.perceive", "PerceiveConfig"),
     "fusion.yaml": ("kitti_affordance.ranging.fusion", "FusionConfig"),
     "synthetic.yaml": ("kitti_affordance.sim.export", "SyntheticConfig"),
