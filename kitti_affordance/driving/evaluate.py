@@ -84,10 +84,11 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
         pred_df.insert(0, "row", rows)
         write_csv(out / "predictions.csv", pred_df)
         write_report(out, {"command": "evaluate", "mode": "affordance",
-                           "inputs": {"checkpoint": str(checkpoint), "data": str(data), "mirror_tta": mirror_tta},
+                           "inputs": {"checkpoint": str(checkpoint), "data": str(data)},
                            "outputs": [str(out / n) for n in ("table1.json", "error_breakdown.json", "predictions.csv")],
                            "did": f"estimated the 13 indicators on {len(rows)} {split} samples; "
-                                  f"MAE over active true values (dist_*: true gap in [2, 50] m)",
+                                  f"MAE over active true values (dist_*: true gap in [2, 50] m)"
+                                  + ("; each frame also read flipped, outputs averaged (mirror_tta)" if mirror_tta else ""),
                            "skipped": [], "seconds": round(time.time() - t0, 2)})
     for line in lines + ["", f"where the error is ({split}; missed: active truth read as inactive, "
                                  f"close_bias: true gap <= {CLOSE_GAP_M:g} m)"] + format_breakdown(breakdown):
