@@ -36,6 +36,7 @@ from kitti_affordance.core.indicators import (
     denormalise,
     inactive_values,
     mirror_normalised,
+    mirror_source,
     normalise,
 )
 
@@ -102,8 +103,6 @@ class GatedLoss:
 
 def _mirror_order(names: tuple[str, ...]) -> np.ndarray:
     """Position in ``names`` of the indicator each one is read from in the mirrored image."""
-    from kitti_affordance.core.indicators import mirror_source
-
     return np.array([names.index(mirror_source(n)) for n in names])
 
 
