@@ -84,3 +84,16 @@ def test_mirror_tta_averages_the_frame_and_its_flip_by_hand():
     assert abs(plain[INDEX["toMarking_LL"]] + 5.0) < 1e-5 and abs(plain[INDEX["toMarking_ML"]] + 1.0) < 1e-5
     assert abs(tta[INDEX["toMarking_LL"]] + 5.2) < 1e-5
     assert tta[INDEX["toMarking_ML"]] == -5.0
+
+
+def test_mirror_tta_of_the_reflex_net_negates_the_flipped_steering():
+    """Reflex: the frame reads +0.1 rad, its flip −0.04 rad (a stand-in net); with ``mirror_tta``
+    the steering is the mean of +0.1 and +0.04 (the flip's negated): +0.07 rad."""
+    from kitti_affordance.driving.nets import AffordancePredictor, steer_to_unit
+
+    spec = AffordanceSpec(task="reflex", model="small")
+    net = _LeftOrRight(steer_to_unit(np.array([0.1])), steer_to_unit(np.array([-0.04])))
+    frame = np.zeros((1, 210, 280, 3), np.uint8)
+    frame[:, :, :140] = 200
+    assert abs(AffordancePredictor(net, spec).predict(frame)[0, 0] - 0.1) < 1e-6
+    assert abs(AffordancePredictor(net, spec, mirror_tta=True).predict(frame)[0, 0] - 0.07) < 1e-6
