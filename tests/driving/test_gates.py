@@ -8,7 +8,7 @@ import pytest
 import torch
 import yaml
 
-from kitti_affordance.core.indicators import INDEX, inactive_values
+from kitti_affordance.core.indicators import INDEX, inactive_values, mirror
 from kitti_affordance.driving.gates import (
     ACT_NAMES,
     CAR_NAMES,
@@ -118,7 +118,6 @@ def test_gated_fine_tune_from_a_plain_net_selected_on_table1(collected, tmp_path
     assert evaluate_main(["--affordance", str(tmp_path / "g" / "best.pt"), "--data", str(collected),
                           "--split", "val", "--mirror-tta", "--out", str(tmp_path / "ev_tta")]) == 0
     assert json.loads((tmp_path / "ev_tta" / "table1.json").read_text())["mirror_tta"] is True
-    from kitti_affordance.core.indicators import mirror
     from kitti_affordance.driving.nets import load_affordance_checkpoint, read_driving_set
 
     images = np.array(read_driving_set(collected)[0][:6])
@@ -163,8 +162,6 @@ def test_mirrored_outputs_by_hand():
     assert m[0, 13 + ACT_NAMES.index("toMarking_R")] == 0.5
     assert m[0, car].tolist() == [-1.0, 1.0]
     np.testing.assert_allclose(mirror_outputs(m), out, atol=1e-12)
-    from kitti_affordance.core.indicators import mirror
-
     targets = gated_targets(_states())
     targets[:, 13:] = np.where(targets[:, 13:] > 0.5, 1.0, -1.0)  # flags as logits
     np.testing.assert_allclose(decode_gated(mirror_outputs(targets)), mirror(decode_gated(targets)), atol=1e-9)
