@@ -57,6 +57,7 @@ class AffordanceTrainConfig:
     device: str = one_of("auto", "auto", "cpu", "cuda")
     grad_clip: float = at_least(0.0, 0)
     max_minutes: float = at_least(0.0, 0)
+    ema_decay: float = ranged(0.0, 0, 1, hi_open=True)  # > 0: validate and save the weights' moving average (training/loop.py)
     train_split: str = "train"
     val_split: str = "val"  # best.pt is selected here; never "test" (only evaluate reads test)
     loss: str = one_of("euclidean", "euclidean", "l1")  # euclidean (the paper's) | l1

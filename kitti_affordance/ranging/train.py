@@ -55,6 +55,7 @@ class TrainConfig:
     device: str = one_of("auto", "auto", "cpu", "cuda")  # auto | cpu | cuda
     grad_clip: float = at_least(0.0, 0)  # 0: off
     max_minutes: float = at_least(0.0, 0)  # 0: no wall-clock limit; else stop (and save) after it
+    ema_decay: float = ranged(0.0, 0, 1, hi_open=True)  # > 0: validate and save the weights' moving average (training/loop.py)
     train_split: str = "train"
     val_split: str = "val"
 

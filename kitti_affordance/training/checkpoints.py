@@ -3,7 +3,8 @@
 A checkpoint is a plain dict saved with ``torch.save`` and read with ``weights_only=True``:
 ``format`` (:data:`CHECKPOINT_FORMAT`), ``kind`` (near | far | affordance | reflex), ``iteration``,
 ``model`` (state dict), ``optimizer``, ``scaler``, ``torch_rng``, ``config`` (plain dict),
-``model_spec``, ``meta``, ``best_val``, ``val``, ``world_size``.
+``model_spec``, ``meta``, ``best_val``, ``val``, ``world_size``; a run with ``ema_decay`` > 0 adds
+``train_model`` (the trained weights; ``model`` is then their moving average) and ``ema_n_averaged``.
 
 The bytes are a function of the state alone: ``torch.save`` writes into memory (its zip names
 its records after the file, so saving straight to a temporary file would put that random name

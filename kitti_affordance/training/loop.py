@@ -10,6 +10,14 @@ data and command give the same bytes of the checkpoints and ``log.csv``), the sa
 TensorBoard events beside them (``events.out.tfevents.*``: ``tensorboard --logdir W``; wall
 times inside, so not part of the byte check), ``loss_curve.png`` and ``report.json``. Data order
 is a function of ``(seed, iteration)`` only, so ``--resume`` continues the very run that was stopped.
+
+With ``ema_decay`` d > 0 the loop also keeps an exponential moving average of the weights
+(``torch.optim.swa_utils.AveragedModel``, buffers such as BatchNorm's running statistics
+included): ``e_1 = w_1``, ``e_t = d·e_{t−1} + (1 − d)·w_t`` over the weights ``w_t`` after step
+``t``. Validation scores ``e`` and the checkpoints' ``model`` holds ``e`` (what ``evaluate``,
+``drive`` and ``init_from`` load); the trained weights ``w`` are kept as ``train_model`` with
+``ema_n_averaged``, so ``--resume`` continues both. The average never feeds back into training:
+the ``w_t`` are those of the same run without it.
 """
 
 from __future__ import annotations
@@ -28,6 +36,7 @@ import pandas as pd
 import torch
 import torch.distributed as dist
 from torch import nn
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from torch.utils.data import DataLoader, Dataset, Sampler, Subset
 
 from kitti_affordance.core.errors import BadInput
@@ -217,6 +226,12 @@ class _Run:
     speed: list[dict[str, Any]] = field(default_factory=list)
     per_rank: int = 1
     tb: Any = None  # rank 0's TensorBoard SummaryWriter while training
+    ema: AveragedModel | None = None  # the weights' moving average (cfg.ema_decay > 0)
+
+    @property
+    def scored(self) -> nn.Module:
+        """The net that validation scores and ``model`` in the checkpoints holds: the average if kept."""
+        return self.model if self.ema is None else self.ema.module
 
     @property
     def last_path(self) -> Path:
@@ -265,7 +280,7 @@ def _resume_state(run: _Run, resume: bool) -> None:
         return
     ckpt = load_checkpoint(run.last_path)
     check_resumable(run.last_path, ckpt, cfg.kind, run.model)
-    run.model.load_state_dict(ckpt["model"])
+    _load_weights(run, ckpt)
     run.opt.load_state_dict(ckpt["optimizer"])
     if ckpt.get("scaler"):
         run.scaler.load_state_dict(ckpt["scaler"])
@@ -277,6 +292,32 @@ def _resume_state(run: _Run, resume: bool) -> None:
     if ckpt.get("config") != asdict(cfg):
         log.warning("the config differs from the checkpoint's; continuing with the new one")
     log.info("resuming from %s at iteration %d", run.last_path, run.start)
+
+
+def _make_ema(cfg: Any, model: nn.Module) -> AveragedModel | None:
+    """The moving average of ``model``'s weights and buffers at decay ``cfg.ema_decay`` (None when 0)."""
+    decay = float(cfg.ema_decay)
+    if decay <= 0:
+        return None
+    return AveragedModel(model, multi_avg_fn=get_ema_multi_avg_fn(decay), use_buffers=True)
+
+
+def _load_weights(run: _Run, ckpt: dict[str, Any]) -> None:
+    """Resume's weights: the trained ones (``train_model`` when the run kept an average, else
+    ``model``) into ``run.model``, and the average into ``run.ema`` (restarted from the trained
+    weights, with a warning, when the checkpoint has none)."""
+    trained = ckpt.get("train_model", ckpt["model"])
+    run.model.load_state_dict(trained)
+    if run.ema is None:
+        if "train_model" in ckpt:
+            log.warning("ema_decay is 0 now: the checkpoint's weight average is dropped, training goes on from "
+                        "its trained weights")
+        return
+    if "train_model" not in ckpt:
+        log.warning("ema_decay > 0 now but the checkpoint kept no average: it starts from the next step")
+        return
+    run.ema.module.load_state_dict(ckpt["model"])
+    run.ema.n_averaged.fill_(int(ckpt["ema_n_averaged"]))
 
 
 def _train_loader(run: _Run, train_ds: Dataset) -> DataLoader:
@@ -322,6 +363,8 @@ def _train_step(run: _Run, x: torch.Tensor, y: torch.Tensor,
         nn.utils.clip_grad_norm_(run.model.parameters(), cfg.grad_clip)
     run.scaler.step(run.opt)
     run.scaler.update()
+    if run.ema is not None:
+        run.ema.update_parameters(run.model)
     loss_val = loss.detach()
     if run.d.world > 1:
         dist.all_reduce(loss_val)
@@ -342,12 +385,21 @@ def _checkpoint_state(run: _Run, val: float | None) -> dict[str, Any]:
         gathered: list[Any] = [None] * run.d.world
         dist.all_gather_object(gathered, rng[0])
         rng = gathered
-    return {"format": CHECKPOINT_FORMAT, "kind": run.cfg.kind, "iteration": run.it,
-            "model": {k: v.detach().cpu() for k, v in run.model.state_dict().items()},
+    state = {"format": CHECKPOINT_FORMAT, "kind": run.cfg.kind, "iteration": run.it,
+            "model": _cpu_state(run.scored),
             "optimizer": run.opt.state_dict(), "scaler": run.scaler.state_dict() if run.use_amp else {},
             "torch_rng": rng, "config": asdict(run.cfg), "model_spec": dict(run.model_spec),
             "meta": dict(run.meta), "best_val": None if math.isinf(run.best_val) else run.best_val,
             "val": val, "world_size": run.d.world}
+    if run.ema is not None:
+        state["train_model"] = _cpu_state(run.model)
+        state["ema_n_averaged"] = int(run.ema.n_averaged)
+    return state
+
+
+def _cpu_state(model: nn.Module) -> dict[str, torch.Tensor]:
+    """``model``'s state dict, detached, on the CPU."""
+    return {k: v.detach().cpu() for k, v in model.state_dict().items()}
 
 
 def _validate_and_checkpoint(run: _Run, val_ds: Dataset | None,
@@ -355,7 +407,7 @@ def _validate_and_checkpoint(run: _Run, val_ds: Dataset | None,
     """Score the validation set (rank 0), write ``last.pt`` and, when it improved, ``best.pt``."""
     val = None
     if val_ds is not None and len(val_ds) > 0 and run.d.main:
-        val = _evaluate(run.model, val_ds, run.per_rank, run.device, run.use_amp, val_metric)
+        val = _evaluate(run.scored, val_ds, run.per_rank, run.device, run.use_amp, val_metric)
     improved = val is None or val < run.best_val
     if val is not None and improved:
         run.best_val = val
@@ -439,7 +491,7 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
     use_amp = bool(cfg.amp) and device.type == "cuda"
     run = _Run(cfg, model, model, _make_optimizer(cfg, model, config_path),
                torch.amp.GradScaler("cuda", enabled=use_amp), d, device, use_amp, work, config_path,
-               dict(model_spec or {}), dict(meta or {}))
+               dict(model_spec or {}), dict(meta or {}), ema=_make_ema(cfg, model))
     _resume_state(run, resume)
     if d.world > 1:
         run.net = nn.parallel.DistributedDataParallel(model, device_ids=[device.index] if device.type == "cuda" else None)

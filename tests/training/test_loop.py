@@ -162,3 +162,37 @@ def test_shipped_configs_load(name):
     assert cfg.kind == name.split("_")[0]
     if "small" not in name:  # the paper's settings
         assert (cfg.model, cfg.optimizer, cfg.lr, cfg.batch_size, cfg.iterations) == ("paper", "sgd", 0.01, 64, 50000)
+
+
+def test_weight_average_is_the_moving_mean_of_the_same_runs_weights_and_resumes(tmp_path, prepared):
+    d = 0.75
+    cfg, ema_cfg = _cfg(tmp_path), _cfg(tmp_path, f"ema_decay: {d}\n", name="ema.yaml")
+    # the plain run's weights after each step t: a run of t iterations (validation draws from the
+    # global RNG, so a run stopped and resumed at every step would not be the same run)
+    w = []
+    for it in range(1, 5):
+        train_range(cfg, prepared, tmp_path / f"plain{it}", progress=False, iterations=it)
+        w.append(_state(tmp_path / f"plain{it}")["model"])
+    # the average by hand: e_1 = w_1, e_t = d e_(t-1) + (1 - d) w_t on every float tensor
+    e = {k: v.double() for k, v in w[0].items()}
+    for wt in w[1:]:
+        e = {k: d * e[k] + (1 - d) * wt[k].double() for k in e}
+    train_range(ema_cfg, prepared, tmp_path / "ema", progress=False)
+    got = _state(tmp_path / "ema")
+    assert got["ema_n_averaged"] == 4
+    floats = [k for k, v in w[0].items() if v.is_floating_point()]
+    assert any(k.endswith("running_mean") for k in floats)  # BatchNorm's statistics are averaged too
+    for k in floats:
+        assert torch.equal(got["train_model"][k], w[3][k]), k  # training itself is untouched
+        assert torch.allclose(got["model"][k].double(), e[k], rtol=1e-5, atol=1e-6), k
+    assert any(not torch.allclose(got["model"][k], w[3][k]) for k in floats)
+    # validation scores the average: scoring w_4 (as the plain run does) would give the plain run's figure
+    val = {n: pd.read_csv(tmp_path / n / "log.csv")["val_mae"].dropna().tolist() for n in ("plain4", "ema")}
+    assert len(val["ema"]) == 2 and val["ema"][1] != val["plain4"][1]
+    # stopped at 2 and resumed: the same average and weights as the straight run
+    train_range(ema_cfg, prepared, tmp_path / "ema2", progress=False, iterations=2)
+    train_range(ema_cfg, prepared, tmp_path / "ema2", resume=True, progress=False)
+    again = _state(tmp_path / "ema2")
+    for part in ("model", "train_model"):
+        for k in got[part]:
+            assert torch.equal(got[part][k], again[part][k]), (part, k)
