@@ -13,8 +13,8 @@ is a function of ``(seed, iteration)`` only, so ``--resume`` continues the very 
 
 With ``ema_decay`` d > 0 the loop also keeps an exponential moving average of the weights
 (``torch.optim.swa_utils.AveragedModel``, buffers such as BatchNorm's running statistics
-included): ``e_1 = w_1``, ``e_t = d·e_{t−1} + (1 − d)·w_t`` over the weights ``w_t`` after step
-``t``. Validation scores ``e`` and the checkpoints' ``model`` holds ``e`` (what ``evaluate``,
+included; integer buffers, its batch counts, are copied): ``e_1 = w_1``,
+``e_t = d·e_{t−1} + (1 − d)·w_t`` over the weights ``w_t`` after step ``t``. Validation scores ``e`` and the checkpoints' ``model`` holds ``e`` (what ``evaluate``,
 ``drive`` and ``init_from`` load); the trained weights ``w`` are kept as ``train_model`` with
 ``ema_n_averaged``, so ``--resume`` continues both. The average never feeds back into training:
 the ``w_t`` are those of the same run without it.
@@ -302,6 +302,15 @@ def _make_ema(cfg: Any, model: nn.Module) -> AveragedModel | None:
     return AveragedModel(model, multi_avg_fn=get_ema_multi_avg_fn(decay), use_buffers=True)
 
 
+def _update_average(ema: AveragedModel, model: nn.Module) -> None:
+    """One step of the moving average; integer buffers (BatchNorm's batch counts) are copied, not averaged."""
+    ema.update_parameters(model)
+    with torch.no_grad():
+        for avg, now in zip(ema.module.buffers(), model.buffers()):
+            if not avg.is_floating_point():
+                avg.copy_(now)
+
+
 def _load_weights(run: _Run, ckpt: dict[str, Any]) -> None:
     """Resume's weights: the trained ones (``train_model`` when the run kept an average, else
     ``model``) into ``run.model``, and the average into ``run.ema`` (restarted from the trained
@@ -364,7 +373,7 @@ def _train_step(run: _Run, x: torch.Tensor, y: torch.Tensor,
     run.scaler.step(run.opt)
     run.scaler.update()
     if run.ema is not None:
-        run.ema.update_parameters(run.model)
+        _update_average(run.ema, run.model)
     loss_val = loss.detach()
     if run.d.world > 1:
         dist.all_reduce(loss_val)

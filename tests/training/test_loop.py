@@ -186,6 +186,8 @@ def test_weight_average_is_the_moving_mean_of_the_same_runs_weights_and_resumes(
         assert torch.equal(got["train_model"][k], w[3][k]), k  # training itself is untouched
         assert torch.allclose(got["model"][k].double(), e[k], rtol=1e-5, atol=1e-6), k
     assert any(not torch.allclose(got["model"][k], w[3][k]) for k in floats)
+    counts = [k for k in w[0] if k.endswith("num_batches_tracked")]
+    assert counts and all(int(got["model"][k]) == int(w[3][k]) == 4 for k in counts)  # copied, not averaged
     # validation scores the average: scoring w_4 (as the plain run does) would give the plain run's figure
     val = {n: pd.read_csv(tmp_path / n / "log.csv")["val_mae"].dropna().tolist() for n in ("plain4", "ema")}
     assert len(val["ema"]) == 2 and val["ema"][1] != val["plain4"][1]
