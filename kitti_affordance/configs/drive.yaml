@@ -9,6 +9,7 @@ physics_hz: 50.0
 camera: torcs                # 280x210, the affordance net's view
 max_sim_s_per_km: 600.0
 device: cpu
+torch_threads: 0             # CPU threads of the net (0: torch's default, one per core; benchmarks/README.md)
 video_every: 1
 video_from_s: 0.0          # video only from this simulated second ...
 video_to_s: 0.0            # ... to this one (0: to the end): a clip of one moment

@@ -50,6 +50,7 @@ class DriveConfig:
     camera: str = "torcs"
     max_sim_s_per_km: float = positive(600.0)  # give up (and report) when this slow
     device: str = "cpu"
+    torch_threads: int = at_least(0, 0)  # CPU threads of the net (torch.set_num_threads; 0: torch's default, one per core)
     video_every: int = at_least(1, 1)  # write every n-th control step to the video
     video_from_s: float = at_least(0.0, 0)  # video: only the control steps at simulated t >= this (s)
     video_to_s: float = at_least(0.0, 0)  # ... and t <= this (s; 0: to the end): a clip of one moment
@@ -101,6 +102,10 @@ class _Perception:
             if checkpoint is None:
                 raise BadInput(None, f"--perception {kind} needs --checkpoint")
             from kitti_affordance.driving.nets import load_affordance_checkpoint
+            if cfg.torch_threads > 0:
+                import torch
+
+                torch.set_num_threads(cfg.torch_threads)
             self.model, self.task = load_affordance_checkpoint(checkpoint, cfg.device, mirror_tta=cfg.mirror_tta)
             want = "affordance" if kind == "convnet" else "reflex"
             if self.task != want:
