@@ -107,3 +107,22 @@ def test_seeds_drive_a_set_of_development_roads(tmp_path, capsys):
 def test_bad_seed_range_is_exit_2(tmp_path, seeds):
     assert main(["--perception", "gt", "--km", "0.1", "--seeds", seeds, "--out", str(tmp_path / "s.json"),
                  "--no-progress"]) == 2
+
+
+def test_torch_threads_sets_the_nets_cpu_threads(tmp_path):
+    import torch
+
+    from kitti_affordance.driving.drive import DriveConfig, drive
+
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        res = drive(perception="convnet", checkpoint="zoo:affordance", km=0.01, seed=0, out=tmp_path / "d.json",
+                    config=DriveConfig(torch_threads=1), progress=False)
+        assert res["steps"] > 0 and torch.get_num_threads() == 1
+        torch.set_num_threads(2)
+        drive(perception="convnet", checkpoint="zoo:affordance", km=0.01, seed=0, out=tmp_path / "e.json",
+              config=DriveConfig(), progress=False)
+        assert torch.get_num_threads() == 2  # 0, the default: torch's own setting is left alone
+    finally:
+        torch.set_num_threads(before)
