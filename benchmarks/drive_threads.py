@@ -7,8 +7,8 @@ For each thread count n the ``drive`` command (``--perception convnet``, the shi
 ``OMP_NUM_THREADS=n`` (torch's intra-op threads; ``torch_threads`` of the drive config, when the
 tree has it, set to the same n): once alone, then two at once (roads 0 and 1), as the docs'
 commands run the evaluation roads. Steps/s are each drive's control steps
-(``drive_seed*.json``) over its ``seconds`` (``report.json``: the drive itself, imports and
-loading excluded); the ratio is to the 1-thread drive alone of the same run, the floor.
+(``drive_seed*.json``) over its ``seconds`` (``report.json``: from the drive call's start, the net's
+loading included, Python's imports not); the ratio is to the 1-thread drive alone of the same run, the floor.
 """
 
 from __future__ import annotations

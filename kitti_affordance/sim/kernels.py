@@ -3,7 +3,9 @@ lane-change motion) and the host's near-car filter for collisions.
 
 The arithmetic is that of the numpy formulation it replaced (kept verbatim as a reference in
 ``tests/reference_traffic.py``), operation for operation and in the same order, so the
-trajectories agree bit for bit: ``np.maximum``/``np.minimum`` semantics (NaN wins) via
+trajectories agree bit for bit where numpy's ``**`` is the C library's ``pow`` (on CPUs with
+AVX-512 numpy runs it through its own SIMD kernels, within an ulp: 2 km then agree within
+1e-13, ``tests/sim/test_step_reference.py``): ``np.maximum``/``np.minimum`` semantics (NaN wins) via
 :func:`_fmax`/:func:`_fmin`, ``x ** 2`` as a product and ``x ** 3.0`` / ``x ** delta`` through
 ``pow`` as numpy does, first-index ties in leader search as ``argmin``. With ~15 cars a numpy
 call costs more than its work (~1–5 µs each, ~60 per sub-step), so a loop compiled once wins.

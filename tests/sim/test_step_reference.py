@@ -3,8 +3,12 @@
 Both worlds start from one state (a random curved road, traffic, the host) and the host is
 driven by the same commands computed from the new world's state: it weaves between lanes
 (so cars brake for it, see its turn signal and change lanes around it) and holds ~25 m/s.
-Every control step, every car's Frenet s, d, speed, lane and lane-change clock and the host's
-state must agree bit for bit over 2 km.
+Every control step, every car's lane and lane-change source must be the same and its Frenet s,
+d, speed, acceleration and lane-change clock and the host's state agree within 1e-6 (m, m/s,
+m/s², s: the issue's bound) over 2 km. They agree bit for bit where numpy's ``**`` is the C
+library's ``pow`` (as numba's is); numpy on CPUs with AVX-512 runs ``**`` through its own SIMD
+kernels, within an ulp of it (1.7e-16 m/s² apart on a 2026-12-21 machine), and the test then
+reports the largest difference it saw.
 """
 
 import copy
@@ -18,6 +22,8 @@ from kitti_affordance.sim.traffic import TrafficParams
 from kitti_affordance.sim.world import World
 
 CAR_FIELDS = ("s", "d", "v", "lane", "lc_t", "lc_from", "next_decision", "accel", "length", "v_des")
+EXACT_FIELDS = ("lane", "lc_from")  # integers: a lane decided differently is a different drive
+TOLERANCE = 1e-6
 
 
 def reference_copy(world: World) -> RefWorld:
@@ -38,12 +44,12 @@ def commands(world: World, target_lane: int) -> tuple[float, float, float]:
 
 
 @pytest.mark.parametrize("seed, lanes, density, pass_host", [(3, 3, 20.0, False), (8, 2, 14.0, True)])
-def test_two_km_match_the_numpy_step_bit_for_bit(seed, lanes, density, pass_host):
+def test_two_km_match_the_numpy_step(seed, lanes, density, pass_host):
     params = TrafficParams(density=density, pass_host=pass_host)
     new = World.random(np.random.default_rng(seed), n_lanes=lanes, length=2600.0, traffic=params,
                        start_speed=20.0)
     old = reference_copy(new)
-    start_s, steps, changes, collisions = new.host.state.s, 0, 0, 0
+    start_s, steps, changes, collisions, worst = new.host.state.s, 0, 0, 0, 0.0
     while new.host.state.s - start_s < 2000.0:
         lane = (steps // 120) % lanes  # a new target lane every 12 s
         cmd = commands(new, lane)
@@ -52,13 +58,19 @@ def test_two_km_match_the_numpy_step_bit_for_bit(seed, lanes, density, pass_host
         assert info_new.collisions == info_old.collisions and info_new.offroad == info_old.offroad
         for name in CAR_FIELDS:
             a, b = getattr(new.traffic, name), getattr(old.traffic, name)
-            assert np.array_equal(a, b), f"step {steps}: traffic.{name} differs by {np.max(np.abs(a - b))}"
-        assert dataclasses.astuple(new.host.state) == dataclasses.astuple(old.host.state), f"step {steps}"
+            if name in EXACT_FIELDS:
+                assert np.array_equal(a, b), f"step {steps}: traffic.{name} differs"
+            else:
+                worst = max(worst, float(np.max(np.abs(a - b), initial=0.0)))
+        worst = max(worst, *(abs(x - y) for x, y in zip(dataclasses.astuple(new.host.state),
+                                                         dataclasses.astuple(old.host.state))))
+        assert worst <= TOLERANCE, f"step {steps}: {worst:.3g} apart"
         collisions += len(info_new.collisions)
     changes = new.traffic.lane_changes
     assert changes == old.traffic.lane_changes
     assert changes >= 5  # the drive exercised MOBIL, not just car-following
     assert steps > 700  # 2 km at ≤ 25 m/s is ≥ 80 s of 10 Hz control
+    print(f"largest difference over {steps} steps: {worst:.3g}")
 
 
 def test_lane_gaps_match_the_numpy_version():
