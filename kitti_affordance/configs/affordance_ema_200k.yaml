@@ -1,8 +1,9 @@
-# train: issue 17's eleventh CPU step: the weight average over a longer run on more roads. Set G7
-# (zoo:affordance since 2026-12-21: configs/affordance_ema.yaml's best.pt) trained 8,000 iterations
+# train: issue 17's tenth CPU step, second run: the weight average over a longer run on more roads.
+# Set G7 (zoo:affordance_g7: configs/affordance_ema.yaml's best.pt) trained 8,000 iterations
 # more on drv200 (collect_driving --out drv200 --frames 200000 --seed 31: 705 training roads, 4x
 # drv50's; drv50's val and test roads stay val and test) from a fresh Adam at lr 1e-4, cosine to 0,
-# with the weights' moving average (ema_decay 0.999); selection on val by Table 1 as before.
+# with the weights' moving average (ema_decay 0.999); selection on val by Table 1 as before. Its
+# best.pt (the average at 5,000) is set G8, zoo:affordance since 2026-12-21.
 # Recorded run: docs/results.md ("Issue 17, tenth CPU step").
 kind: affordance
 model: small
@@ -25,4 +26,4 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 85
 ema_decay: 0.999
-init_from: zoo:affordance  # set G7
+init_from: zoo:affordance_g7  # set G7 (zoo:affordance when the run started)
