@@ -3,7 +3,7 @@
 # more on drv200 (collect_driving --out drv200 --frames 200000 --seed 31: 705 training roads, 4x
 # drv50's; drv50's val and test roads stay val and test) from a fresh Adam at lr 1e-4, cosine to 0,
 # with the weights' moving average (ema_decay 0.999); selection on val by Table 1 as before. Its
-# best.pt (the average at 5,000) is set G8, zoo:affordance since 2026-12-21.
+# best.pt (the average at 5,000) is set G8 (zoo:affordance_g8).
 # Recorded run: docs/results.md ("Issue 17, tenth CPU step").
 kind: affordance
 model: small

@@ -1,7 +1,8 @@
-# train: issue 17's tenth CPU step, third run: G8 (zoo:affordance when the run started:
+# train: issue 17's tenth CPU step, third run: G8 (zoo:affordance_g8, zoo:affordance when the run started:
 # configs/affordance_ema_200k.yaml's best.pt) trained 8,000 iterations more with the same recipe on
 # drv200 (a fresh Adam at lr 1e-4, cosine to 0, the weights' moving average at 0.999); selection on
 # val by Table 1 as before: does the second 8,000 iterations on drv200 give what the first gave?
+# Its best.pt (the average at 5,000) is set G9, zoo:affordance since 2026-12-21.
 # Recorded run: docs/results.md ("Issue 17, tenth CPU step").
 kind: affordance
 model: small
@@ -24,4 +25,4 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 85
 ema_decay: 0.999
-init_from: zoo:affordance  # set G8 (zoo:affordance when the run started)
+init_from: zoo:affordance_g8  # set G8 (zoo:affordance when the run started)
