@@ -313,8 +313,8 @@ def _update_average(ema: AveragedModel, model: nn.Module) -> None:
 
 def _load_weights(run: _Run, ckpt: dict[str, Any]) -> None:
     """Resume's weights: the trained ones (``train_model`` when the run kept an average, else
-    ``model``) into ``run.model``, and the average into ``run.ema`` (restarted from the trained
-    weights, with a warning, when the checkpoint has none)."""
+    ``model``) into ``run.model``, and the average into ``run.ema`` (when the checkpoint has none,
+    a warning, and the average starts afresh from the next step's weights)."""
     trained = ckpt.get("train_model", ckpt["model"])
     run.model.load_state_dict(trained)
     if run.ema is None:
