@@ -106,6 +106,11 @@ def one_of(default: Any, *choices: Any) -> Any:
     return dataclasses.field(default=default, metadata={"allowed": allowed})
 
 
+def subset_of(default: tuple[Any, ...], *choices: Any) -> Any:
+    """A tuple field whose values are each one of ``choices``; the empty list is allowed."""
+    return dataclasses.field(default=default, metadata={"allowed": Allowed(choices=tuple(choices))})
+
+
 def allowed_of(cls: type, name: str) -> Allowed | None:
     """The :class:`Allowed` of field ``name`` of config dataclass ``cls`` (None: only its type is checked)."""
     return next((f.metadata.get("allowed") for f in dataclasses.fields(cls) if f.name == name), None)

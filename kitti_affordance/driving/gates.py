@@ -82,23 +82,51 @@ class GatedLoss:
     """``regression + gate_weight · BCE``: the regression loss of :mod:`kitti_affordance.training.loop`
     (``euclidean``: ½Σ(p − t)², ``l1``: Σ|p − t|, normalised units) over the indicators whose truth
     is a value (:func:`regression_mask`; the others are zeroed on both sides, so they add nothing),
-    the binary cross-entropy summed over the 17 logits; both averaged over the batch."""
+    the binary cross-entropy summed over the 17 logits; both averaged over the batch.
 
-    def __init__(self, regression: str = "euclidean", gate_weight: float = 0.1) -> None:
+    ``focus`` (indicator names, an option beyond the paper) weighs those indicators' terms by
+    ``focus_weight``: the regression term (``w·|p − t|``, ``½·w·(p − t)²``) and the cross-entropy
+    of each logit that decides their state (the activity logit; a ``dist_*``'s car logit too).
+    Every other term keeps weight 1, so an empty ``focus`` is the loss above to the bit."""
+
+    def __init__(self, regression: str = "euclidean", gate_weight: float = 0.1,
+                 focus: tuple[str, ...] = (), focus_weight: float = 1.0) -> None:
         from kitti_affordance.training.loop import euclidean_loss, l1_loss
 
         losses = {"euclidean": euclidean_loss, "l1": l1_loss}
         if regression not in losses:
             raise ValueError(f"unknown regression loss {regression!r}; known: {', '.join(losses)}")
+        unknown = sorted(set(focus) - set(NAMES))
+        if unknown:
+            raise ValueError(f"unknown indicator(s) in focus: {', '.join(unknown)}; known: {', '.join(NAMES)}")
         self.regression, self.gate_weight = losses[regression], gate_weight
+        self.reg_scale, self.gate_scale = focus_scales(focus, focus_weight, squared=regression == "euclidean")
 
     def __call__(self, pred: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         pred, target = pred.float(), target.float()
         mask = regression_mask(target[:, N_INDICATORS:])
+        if self.reg_scale is not None:
+            mask = mask * self.reg_scale.to(mask.device)
         reg = self.regression(pred[:, :N_INDICATORS] * mask, target[:, :N_INDICATORS] * mask)
         bce = nn.functional.binary_cross_entropy_with_logits(pred[:, N_INDICATORS:], target[:, N_INDICATORS:],
-                                                             reduction="none").sum(dim=1).mean()
-        return reg + self.gate_weight * bce
+                                                             reduction="none")
+        if self.gate_scale is not None:
+            bce = bce * self.gate_scale.to(bce.device)
+        return reg + self.gate_weight * bce.sum(dim=1).mean()
+
+
+def focus_scales(focus: tuple[str, ...], weight: float, *, squared: bool) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+    """The factors :class:`GatedLoss` multiplies into (13 regressions, 17 logits) for ``focus``
+    at ``weight``, or ``(None, None)`` with nothing to weigh. The regressions are scaled on both
+    sides of the loss, so under the Euclidean loss (``squared``) the factor is √weight."""
+    if not focus or weight == 1.0:
+        return None, None
+    reg = torch.ones(N_INDICATORS)
+    reg[[INDEX[n] for n in focus]] = float(np.sqrt(weight)) if squared else float(weight)
+    gate = torch.ones(N_GATES)
+    gate[[k for k, n in enumerate(ACT_NAMES) if n in focus]] = weight
+    gate[[len(ACT_NAMES) + k for k, n in enumerate(CAR_NAMES) if n in focus]] = weight
+    return reg, gate
 
 
 def _mirror_order(names: tuple[str, ...]) -> np.ndarray:

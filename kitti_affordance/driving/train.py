@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from kitti_affordance.core.config import at_least, fraction, load_config, one_of, positive, ranged
+from kitti_affordance.core.config import at_least, fraction, load_config, one_of, positive, ranged, subset_of
 from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.indicators import denormalise
+from kitti_affordance.core.indicators import NAMES, denormalise
 from kitti_affordance.core.zoo import is_zoo_name
 from kitti_affordance.driving.appearance import jitter_appearance
 from kitti_affordance.driving.gates import GatedLoss, decode_gated
@@ -63,6 +63,8 @@ class AffordanceTrainConfig:
     loss: str = one_of("euclidean", "euclidean", "l1")  # euclidean (the paper's) | l1
     gated: bool = False  # affordance: state logits beside the 13 regressions (driving/gates.py; beyond the paper)
     gate_weight: float = at_least(0.1, 0)  # gated: weight of the logits' cross-entropy in the loss
+    focus: tuple[str, ...] = subset_of((), *NAMES)  # gated: indicators whose terms weigh focus_weight (driving/gates.py)
+    focus_weight: float = at_least(1.0, 0)  # gated: weight of the focus indicators' regression and state terms
     select_by: str = one_of("mae", "mae", "table1")  # best.pt: val MAE over all outputs | Table 1's mean ratio to the paper
     colour_jitter: float = ranged(0.0, 0, 1, hi_open=True)  # train: brightness, contrast, saturation ×U[1 − a, 1 + a] per frame (driving/appearance.py)
     channel_shuffle: float = fraction(0.0)  # train: probability of a random RGB permutation per frame
@@ -105,7 +107,9 @@ def _metric(cfg: AffordanceTrainConfig):
 
 def _loss(cfg: AffordanceTrainConfig):
     """The training loss of ``cfg``: the paper's Euclidean or the absolute one, gated or not."""
-    return GatedLoss(cfg.loss, cfg.gate_weight) if cfg.gated else LOSSES[cfg.loss]
+    if cfg.gated:
+        return GatedLoss(cfg.loss, cfg.gate_weight, focus=cfg.focus, focus_weight=cfg.focus_weight)
+    return LOSSES[cfg.loss]
 
 
 def _augment(cfg: AffordanceTrainConfig):
@@ -128,6 +132,8 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         raise BadInput(config_path, "train_split / val_split may not be 'test': only evaluate reads the test roads")
     if cfg.gated and cfg.kind != "affordance":
         raise BadInput(config_path, "gated applies to kind affordance only")
+    if cfg.focus and cfg.focus_weight != 1.0 and not cfg.gated:
+        raise BadInput(config_path, "focus applies to gated nets only (gated: true)")
     train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror, gated=cfg.gated)
     val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split, gated=cfg.gated)
     if len(train_ds) == 0:

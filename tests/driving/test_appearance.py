@@ -5,12 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import torch
-import yaml
 from torchvision.transforms.v2 import functional as F
 
-from kitti_affordance.cli.train import main as train_main
 from kitti_affordance.driving.appearance import apply_colour, draw_colour, jitter_appearance
-from kitti_affordance.training.checkpoints import load_checkpoint
 
 
 def _mid_range_frames(n: int, seed: int = 0) -> torch.Tensor:
@@ -63,27 +60,16 @@ def test_draws_stay_in_range_and_shuffle_the_share_asked():
     assert (none == torch.arange(3)).all() and torch.equal(jitter_appearance(x, 0.0, 0.0, g), x)
 
 
-def _train(collected, tmp_path, config: str, run: str, resume: bool = False, **extra) -> dict:
-    """Train config ``<config>.yaml`` into work dir ``<run>``; the weights of its last.pt."""
-    cfg = tmp_path / f"{config}.yaml"
-    cfg.write_text(yaml.safe_dump({"kind": "affordance", "model": "small", "width": 0.25, "input_scale": 0.5,
-                                   "batch_size": 4, "val_every": 2, "log_every": 1, "dropout": 0.0,
-                                   "gated": True, "loss": "l1", "lr_schedule": "constant", **extra}))
-    args = [str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / run)]
-    assert train_main(args + (["--resume"] if resume else [])) == 0
-    return load_checkpoint(tmp_path / run / "last.pt")["model"]
-
-
-def test_augmented_training_resumes_exactly_and_reaches_the_net(collected, tmp_path):
+def test_augmented_training_resumes_exactly_and_reaches_the_net(train_small):
     """A run with the augmentation stopped at 2 iterations and resumed to 4 ends with the very
     weights of one run straight to 4 (constant lr: the two configs differ only in their end; the
     draws depend on seed and iteration only); a run without
     it ends elsewhere (the augmented frames are what the net sees)."""
-    _train(collected, tmp_path, "z", "z", iterations=1)  # the common start: built nets draw from the process's RNG
+    train_small("z", "z", iterations=1)  # the common start: built nets draw from the process's RNG
     aug = {"colour_jitter": 0.3, "channel_shuffle": 0.5, "init_from": "z/last.pt"}
-    straight = _train(collected, tmp_path, "a", "a", iterations=4, **aug)
-    _train(collected, tmp_path, "b", "b", iterations=2, **aug)
-    resumed = _train(collected, tmp_path, "b_more", "b", resume=True, iterations=4, **aug)
-    plain = _train(collected, tmp_path, "c", "c", iterations=4, init_from="z/last.pt")
+    straight = train_small("a", "a", iterations=4, **aug)
+    train_small("b", "b", iterations=2, **aug)
+    resumed = train_small("b_more", "b", resume=True, iterations=4, **aug)
+    plain = train_small("c", "c", iterations=4, init_from="z/last.pt")
     assert all(torch.equal(straight[k], resumed[k]) for k in straight)
     assert any(not torch.equal(straight[k], plain[k]) for k in straight if straight[k].is_floating_point())

@@ -81,6 +81,31 @@ def test_loss_by_hand():
         GatedLoss("huber")
 
 
+def test_focus_weighs_its_terms_by_hand():
+    """focus × 3 on toMarking_ML: its |0.2| counts 3 times (0.6), its square 3 times (½·3·0.04),
+    its activity logit's ln 2 3 times; on dist_MM (active, no car) only its two logits (activity,
+    car) count 3 times, its regression not at all; empty focus is the plain loss to the bit."""
+    target = torch.tensor(gated_targets(_states()[:1]), dtype=torch.float32)
+    pred = target.clone()
+    pred[0, 13:] = 0.0
+    pred[0, INDEX["toMarking_ML"]] += 0.2
+    pred[0, INDEX["dist_MM"]] += 0.4  # active, no car: no regression term
+    ln2 = float(np.log(2))
+    assert float(GatedLoss("l1", 0.0, focus=("toMarking_ML",), focus_weight=3.0)(pred, target)) == pytest.approx(0.6)
+    assert float(GatedLoss("euclidean", 0.0, focus=("toMarking_ML",), focus_weight=3.0)(pred, target)) == \
+        pytest.approx(0.5 * 3 * 0.04, rel=1e-5)
+    assert float(GatedLoss("l1", 0.5, focus=("toMarking_ML",), focus_weight=3.0)(pred, target)) == \
+        pytest.approx(0.6 + 0.5 * (16 + 3) * ln2, rel=1e-5)
+    assert float(GatedLoss("l1", 0.5, focus=("dist_MM",), focus_weight=3.0)(pred, target)) == \
+        pytest.approx(0.2 + 0.5 * (15 + 2 * 3) * ln2, rel=1e-5)
+    rng = torch.Generator().manual_seed(0)
+    noisy = pred + 0.1 * torch.randn(pred.shape, generator=rng)
+    assert torch.equal(GatedLoss("l1", 0.05, focus=(), focus_weight=3.0)(noisy, target),
+                       GatedLoss("l1", 0.05)(noisy, target))
+    with pytest.raises(ValueError, match="toMarking_X"):
+        GatedLoss("l1", focus=("toMarking_X",), focus_weight=2.0)
+
+
 def test_gated_fine_tune_from_a_plain_net_selected_on_table1(collected, tmp_path):
     from kitti_affordance.cli.evaluate import main as evaluate_main
     from kitti_affordance.cli.train import main as train_main
