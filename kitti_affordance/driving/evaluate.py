@@ -32,6 +32,7 @@ from kitti_affordance.eval.table1 import (
     format_breakdown,
     format_header,
     format_row,
+    on_marking_state,
     table_mae,
 )
 
@@ -55,7 +56,8 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
     """Table 1 row of ``checkpoint`` (averaged with its mirrored reading when ``mirror_tta``:
     :class:`~kitti_affordance.driving.nets.AffordancePredictor`) on split ``split`` of ``data``; prints header + row and where
     the error is (:func:`~kitti_affordance.eval.table1.error_breakdown`), writes ``table1.json``,
-    ``error_breakdown.json``, ``predictions.csv`` and ``report.json`` into ``out`` when given.
+    ``error_breakdown.json`` (with :func:`~kitti_affordance.eval.table1.on_marking_state` under
+    ``on_marking_state``), ``predictions.csv`` and ``report.json`` into ``out`` when given.
 
     Returns ``{"method", "split", "n_samples", "mae", "breakdown", "table", "checkpoint", "data", "mirror_tta"}``:
     ``mae`` per indicator ``{"mae", "n"}``, ``breakdown`` per indicator the keys of
@@ -79,7 +81,8 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
         out = Path(out)
         write_json(out / "table1.json", {k: v for k, v in result.items() if k != "breakdown"})
         write_json(out / "error_breakdown.json", {"split": split, "n_samples": int(len(rows)),
-                                                   "close_gap_m": CLOSE_GAP_M, "indicators": breakdown})
+                                                   "close_gap_m": CLOSE_GAP_M, "indicators": breakdown,
+                                                   "on_marking_state": on_marking_state(pred, truth)})
         pred_df = pd.DataFrame(pred, columns=list(NAMES))
         pred_df.insert(0, "row", rows)
         write_csv(out / "predictions.csv", pred_df)

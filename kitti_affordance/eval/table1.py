@@ -90,6 +90,37 @@ def error_breakdown(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] 
     return out
 
 
+STATE_EDGES_M = tuple(round(0.6 + 0.05 * k, 2) for k in range(25))
+"""Bins (m, 0.6–1.8) of the host centre's distance to its nearest marking in :func:`on_marking_state`."""
+
+
+def nearest_marking_m(truth: np.ndarray) -> np.ndarray:
+    """N×13 true indicators → N distances (m) from the host centre to its nearest lane marking:
+    ``|to_M|`` where the on-marking system is active, else ``min(|to_ML|, |to_MR|)`` of the
+    in-lane system (one of the two is always active; docs/driving.md)."""
+    truth = np.asarray(truth, np.float64)
+    act = active_mask(truth)
+    in_lane = np.minimum(np.abs(truth[:, INDEX["toMarking_ML"]]), np.abs(truth[:, INDEX["toMarking_MR"]]))
+    return np.where(act[:, INDEX["toMarking_M"]], np.abs(truth[:, INDEX["toMarking_M"]]), in_lane)
+
+
+def on_marking_state(pred: np.ndarray, truth: np.ndarray, edges: tuple[float, ...] = STATE_EDGES_M) -> list[dict]:
+    """How the on-marking system's state is read against the host's true distance to its nearest
+    marking (N×13 physical arrays): per bin ``[lo, hi)`` of :func:`nearest_marking_m`, ``n`` and
+    the shares ``true_active`` (the truth's state: active up to ``ON_MARKING_MAX``, 1.2 m) and
+    ``read_active`` (the estimate's ``to_M`` decodes as active). A sharp reader steps from 1 to 0
+    at 1.2 m; the width of its step is where to_L / to_M / to_R's missed samples come from."""
+    pred, truth = np.asarray(pred, np.float64), np.asarray(truth, np.float64)
+    d = nearest_marking_m(truth)
+    true_on, read_on = active_mask(truth)[:, INDEX["toMarking_M"]], active_mask(pred)[:, INDEX["toMarking_M"]]
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (d >= lo) & (d < hi)
+        rows.append({"lo": lo, "hi": hi, "n": int(m.sum()), "true_active": _mean(true_on[m]),
+                     "read_active": _mean(read_on[m])})
+    return rows
+
+
 def format_breakdown(rows: dict[str, dict]) -> list[str]:
     """:func:`error_breakdown` as text lines, one per indicator (shares in %)."""
     def f(v: float | None, fmt: str, scale: float = 1.0) -> str:

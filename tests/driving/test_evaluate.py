@@ -81,6 +81,8 @@ def test_where_the_error_is_written_beside_table1(case, tmp_path, capsys):
     assert rr["n_inactive"] == 1 and rr["false_active"] == 1.0
     mm = got["indicators"]["dist_MM"]  # a 25 m and b 40 m, both read 20 m: none close
     assert mm["bias"] == pytest.approx(-12.5, abs=1e-3) and mm["close_n"] == 0 and mm["close_bias"] is None
+    state = got["on_marking_state"]  # the curve of eval.table1.on_marking_state, 24 bins over 0.6-1.8 m
+    assert [r["lo"] for r in state[:3]] == [0.6, 0.65, 0.7] and state[-1]["hi"] == 1.8 and len(state) == 24
 
 
 def test_reflex_checkpoint_and_missing_data_are_one_line_errors(case, tmp_path, capsys):

@@ -76,3 +76,30 @@ def test_paper_ratio_by_hand():
     pred[:, INDEX["toMarking_ML"]] += 0.31  # twice the paper's 0.155: ratio 2
     # three scored columns (angle, to_ML, to_MR at 0): (1 + 2 + 0) / 3; the 10 with no scored sample are left out
     assert paper_ratio(pred, truth) == pytest.approx(1.0)
+
+
+def test_on_marking_state_by_hand():
+    """Four hosts: on a marking 0.9 m and 1.15 m away (on-marking active: |to_M| the distance),
+    in lane with markings 1.3 / 2.2 m and 1.25 / 2.25 m away (on-marking off: to_M at its
+    sentinel 3, the distance min(|to_ML|, |to_MR|)). The 1.15 m host is read off (to_M 3), the
+    1.3 m host read on (to_M 1.3): bins [0.9, 0.95) 1/1 read on, [1.15, 1.2) 0/1, [1.25, 1.3)
+    0/1 (its truth off, read off), [1.3, 1.35) 1/1 read on where its truth is off."""
+    from kitti_affordance.eval.table1 import nearest_marking_m, on_marking_state
+
+    base = np.array([0.0, -9.0, -1.9, 1.7, 9.0, 75.0, 30.0, 75.0, -7.0, 3.0, 7.0, 75.0, 75.0])
+    truth = np.tile(base, (4, 1))
+    truth[0, [INDEX["toMarking_ML"], INDEX["toMarking_MR"], INDEX["toMarking_M"]]] = [-5.0, 5.0, -0.9]
+    truth[1, [INDEX["toMarking_ML"], INDEX["toMarking_MR"], INDEX["toMarking_M"]]] = [-1.15, 2.35, -1.15]
+    truth[2, [INDEX["toMarking_ML"], INDEX["toMarking_MR"]]] = [-1.3, 2.2]
+    truth[3, [INDEX["toMarking_ML"], INDEX["toMarking_MR"]]] = [-2.25, 1.25]
+    pred = truth.copy()
+    pred[1, INDEX["toMarking_M"]] = 3.0
+    pred[2, INDEX["toMarking_M"]] = 1.3
+    np.testing.assert_allclose(nearest_marking_m(truth), [0.9, 1.15, 1.3, 1.25])
+    rows = {(r["lo"], r["hi"]): r for r in on_marking_state(pred, truth)}
+    assert len(rows) == 24 and sum(r["n"] for r in rows.values()) == 4
+    assert rows[(0.9, 0.95)] == {"lo": 0.9, "hi": 0.95, "n": 1, "true_active": 1.0, "read_active": 1.0}
+    assert rows[(1.15, 1.2)] == {"lo": 1.15, "hi": 1.2, "n": 1, "true_active": 1.0, "read_active": 0.0}
+    assert rows[(1.25, 1.3)] == {"lo": 1.25, "hi": 1.3, "n": 1, "true_active": 0.0, "read_active": 0.0}
+    assert rows[(1.3, 1.35)] == {"lo": 1.3, "hi": 1.35, "n": 1, "true_active": 0.0, "read_active": 1.0}
+    assert rows[(1.0, 1.05)] == {"lo": 1.0, "hi": 1.05, "n": 0, "true_active": None, "read_active": None}
