@@ -2,7 +2,7 @@
 # configs/affordance_ema_200k.yaml's best.pt) trained 8,000 iterations more with the same recipe on
 # drv200 (a fresh Adam at lr 1e-4, cosine to 0, the weights' moving average at 0.999); selection on
 # val by Table 1 as before: does the second 8,000 iterations on drv200 give what the first gave?
-# Its best.pt (the average at 5,000) is set G9, zoo:affordance since 2026-12-21.
+# Its best.pt (the average at 5,000) is set G9: zoo:affordance on 2026-12-21 until G10, now zoo:affordance_g9.
 # Recorded run: docs/results.md ("Issue 17, tenth CPU step").
 kind: affordance
 model: small

@@ -24,4 +24,4 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 85
 ema_decay: 0.999
-init_from: zoo:affordance  # set G9 (zoo:affordance when the run started)
+init_from: zoo:affordance_g9  # set G9 (zoo:affordance when the run started)

@@ -3,6 +3,7 @@
 # (focus: their regression terms and the logits that decide their state; driving/gates.py). The same
 # start, data, schedule and seed as that run, this one change: does weighting the columns that miss
 # move them under the paper, and what does it cost the nine that pass? Selection on val as before.
+# Its best.pt (the average at 10,000) is set G10, zoo:affordance since 2026-12-21.
 # Recorded run: docs/results.md ("Issue 17, eleventh CPU step").
 kind: affordance
 model: small
@@ -25,6 +26,6 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 85
 ema_decay: 0.999
-init_from: zoo:affordance  # set G9 (zoo:affordance when the run started)
+init_from: zoo:affordance_g9  # set G9 (zoo:affordance when the run started)
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 2.0
