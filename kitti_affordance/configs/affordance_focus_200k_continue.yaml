@@ -1,5 +1,5 @@
 # train: issue 17's twelfth CPU step: G10 (zoo:affordance when the run started: configs/affordance_focus_200k.yaml's
-# best.pt) trained 12,000 iterations more with the same recipe (drv200, a fresh Adam at lr 1e-4, cosine to 0, the
+# best.pt) trained 8,000 iterations more with the same recipe (drv200, a fresh Adam at lr 1e-4, cosine to 0, the
 # weights' moving average at 0.999, to_LL / to_RR / to_L / to_R weighted 2x); selection on val as before: does a
 # fourth continuation still pay?
 # Recorded run: docs/results.md ("Issue 17, twelfth CPU step").
@@ -12,7 +12,7 @@ optimizer: adam
 lr: 0.0001
 lr_schedule: cosine
 batch_size: 64
-iterations: 12000
+iterations: 8000
 mirror: true
 val_every: 1000
 val_max_samples: 2000
