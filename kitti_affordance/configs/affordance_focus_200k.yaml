@@ -3,7 +3,7 @@
 # (focus: their regression terms and the logits that decide their state; driving/gates.py). The same
 # start, data, schedule and seed as that run, this one change: does weighting the columns that miss
 # move them under the paper, and what does it cost the nine that pass? Selection on val as before.
-# Its best.pt (the average at 10,000) is set G10, zoo:affordance since 2026-12-21.
+# Its best.pt (the average at 10,000) is set G10: zoo:affordance on 2026-12-21 until G11, now zoo:affordance_g10.
 # Recorded run: docs/results.md ("Issue 17, eleventh CPU step").
 kind: affordance
 model: small

@@ -24,6 +24,6 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 85
 ema_decay: 0.999
-init_from: zoo:affordance  # set G10 (zoo:affordance when the run started)
+init_from: zoo:affordance_g10  # set G10 (zoo:affordance when the run started)
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 2.0
