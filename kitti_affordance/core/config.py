@@ -39,6 +39,7 @@ class Allowed:
     choices: tuple[Any, ...] | None = None
     increasing: bool = False  # a tuple field: its values in non-decreasing order (a lo, hi pair)
     nonempty: bool = False  # a tuple field: at least one value
+    subset: bool = False  # a tuple field that may be empty, each value one of ``choices``
 
     def admits(self, value: Any) -> bool:
         """Whether ``value`` (already of the field's type) is allowed."""
@@ -58,7 +59,8 @@ class Allowed:
     def describe(self) -> str:
         """E.g. ``> 0``, ``0 ≤ value ≤ 1``, ``one of sgd, adam``, ``any finite number``."""
         if self.choices is not None:
-            return ("a non-empty list of " if self.nonempty else "one of ") + ", ".join(map(str, self.choices))
+            lead = "a non-empty list of " if self.nonempty else "a list of any of " if self.subset else "one of "
+            return lead + ", ".join(map(str, self.choices))
         lo = None if self.lo is None else f"{self.lo:g} {'<' if self.lo_open else '≤'}"
         hi = None if self.hi is None else f"{'<' if self.hi_open else '≤'} {self.hi:g}"
         text = (f"{lo} value {hi}" if lo and hi else f"value {hi}" if hi
@@ -108,7 +110,7 @@ def one_of(default: Any, *choices: Any) -> Any:
 
 def subset_of(default: tuple[Any, ...], *choices: Any) -> Any:
     """A tuple field whose values are each one of ``choices``; the empty list is allowed."""
-    return dataclasses.field(default=default, metadata={"allowed": Allowed(choices=tuple(choices))})
+    return dataclasses.field(default=default, metadata={"allowed": Allowed(choices=tuple(choices), subset=True)})
 
 
 def allowed_of(cls: type, name: str) -> Allowed | None:

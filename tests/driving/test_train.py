@@ -36,4 +36,5 @@ def test_focus_names_must_be_indicators(collected, tmp_path, capsys, value):
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(yaml.safe_dump({"kind": "affordance", "gated": True, "focus": value, "focus_weight": 2.0}))
     assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
-    assert "focus" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert f"{cfg}: key 'focus'" in err and ("a list of any of angle, toMarking_LL" in err or "expected" in err)
