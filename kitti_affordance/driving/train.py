@@ -21,6 +21,7 @@ from kitti_affordance.core.zoo import is_zoo_name
 from kitti_affordance.driving.appearance import jitter_appearance
 from kitti_affordance.driving.gates import GatedLoss, decode_gated
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
+from kitti_affordance.driving.widen import widen_state
 from kitti_affordance.eval.table1 import paper_ratio
 from kitti_affordance.training.checkpoints import check_resumable, load_checkpoint
 from kitti_affordance.training.loop import euclidean_loss, fit, l1_loss
@@ -69,24 +70,41 @@ class AffordanceTrainConfig:
     colour_jitter: float = ranged(0.0, 0, 1, hi_open=True)  # train: brightness, contrast, saturation ×U[1 − a, 1 + a] per frame (driving/appearance.py)
     channel_shuffle: float = fraction(0.0)  # train: probability of a random RGB permutation per frame
     init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
+    widen: bool = False  # init_from is a narrower small net: its channels copied up to this width, its function kept (driving/widen.py)
 
 
 LOSSES = {"euclidean": euclidean_loss, "l1": l1_loss}
 
 
 def _init_weights(net: torch.nn.Module, cfg: AffordanceTrainConfig, config_path: str | Path) -> None:
-    """Load ``cfg.init_from``'s weights into ``net`` (same kind and tensors, else :class:`BadInput`);
-    the run itself starts at iteration 0 with a fresh optimiser."""
+    """Load ``cfg.init_from``'s weights into ``net`` (same kind and tensors, else :class:`BadInput`;
+    with ``widen`` a narrower small net's, widened first); the run itself starts at iteration 0 with a
+    fresh optimiser."""
     src = cfg.init_from if is_zoo_name(cfg.init_from) else Path(config_path).resolve().parent / cfg.init_from
     ckpt = load_checkpoint(src)
     fresh = "gate." if cfg.gated else ""  # a plain net's weights start a gated one; its gate starts afresh
     try:
-        check_resumable(Path(str(src)), ckpt, cfg.kind, net, advice="model, width, input_scale, gated", fresh=fresh)
+        state = _widened(ckpt, net, cfg) if cfg.widen else ckpt["model"]
+        check_resumable(Path(str(src)), {**ckpt, "model": state}, cfg.kind, net,
+                        advice="model, width, input_scale, gated", fresh=fresh)
     except BadInput as err:  # named by the config that asked for it
         raise BadInput(config_path, f"init_from {err}") from None
-    missing = net.load_state_dict(ckpt["model"], strict=not fresh).missing_keys
+    missing = net.load_state_dict(state, strict=not fresh).missing_keys
     log.info("weights from %s (its iteration %s)%s", cfg.init_from, ckpt.get("iteration"),
              f"; new: {', '.join(missing)}" if missing else "")
+
+
+def _widened(ckpt: dict[str, Any], net: torch.nn.Module, cfg: AffordanceTrainConfig) -> dict[str, torch.Tensor]:
+    """``ckpt``'s narrower small net widened to ``net`` (:func:`~kitti_affordance.driving.widen.widen_state`,
+    noise seeded by ``cfg.seed``); :class:`BadInput` naming the checkpoint when it is not such a net."""
+    theirs = ckpt.get("model_spec") or {}
+    if cfg.model != "small" or theirs.get("model") != "small" or theirs.get("width", 1.0) > cfg.width:
+        raise BadInput(cfg.init_from, f"widen needs a small net no wider than this run's ({cfg.width}); "
+                                      f"it holds {theirs.get('model')!r} of width {theirs.get('width')}")
+    try:
+        return widen_state(ckpt["model"], net, seed=cfg.seed)
+    except (KeyError, ValueError) as err:
+        raise BadInput(cfg.init_from, f"widen: {err}") from None
 
 
 def _metric(cfg: AffordanceTrainConfig):
@@ -134,6 +152,8 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         raise BadInput(config_path, "gated applies to kind affordance only")
     if cfg.focus and cfg.focus_weight != 1.0 and not cfg.gated:
         raise BadInput(config_path, "focus applies to gated nets only (gated: true)")
+    if cfg.widen and not cfg.init_from:
+        raise BadInput(config_path, "widen needs init_from (the narrower net to widen)")
     train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror, gated=cfg.gated)
     val_ds = DrivingSamples(data_root, cfg.kind, cfg.val_split, gated=cfg.gated)
     if len(train_ds) == 0:

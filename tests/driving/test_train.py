@@ -38,3 +38,34 @@ def test_focus_names_must_be_indicators(collected, tmp_path, capsys, value):
     assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
     err = capsys.readouterr().err
     assert f"{cfg}: key 'focus'" in err and ("a list of any of angle, toMarking_LL" in err or "expected" in err)
+
+
+def test_widen_starts_a_wider_run_from_a_narrow_nets_function(train_small, collected, tmp_path):
+    """``widen: true`` loads a width-0.25 run into a width-0.5 net that computes what the narrow
+    net computes (driving/widen.py); the wide run then trains and saves the wide shapes."""
+    from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net
+    from kitti_affordance.driving.train import AffordanceTrainConfig, _init_weights
+
+    narrow = train_small("n", "n", iterations=1)
+    small_net = build_affordance_net(AffordanceSpec(width=0.25, dropout=0.0, input_scale=0.5, gated=True)).eval()
+    small_net.load_state_dict(narrow)
+    cfg = AffordanceTrainConfig(model="small", width=0.5, input_scale=0.5, dropout=0.0, gated=True,
+                                init_from="n/last.pt", widen=True)
+    wide_net = build_affordance_net(AffordanceSpec(width=0.5, dropout=0.0, input_scale=0.5, gated=True)).eval()
+    _init_weights(wide_net, cfg, tmp_path / "w.yaml")
+    x = torch.rand(2, 3, 210, 280, generator=torch.Generator().manual_seed(0)) * 255
+    with torch.no_grad():
+        assert torch.allclose(wide_net(x), small_net(x), atol=1e-4)
+    wide = train_small("w", "w", iterations=2, width=0.5, init_from="n/last.pt", widen=True)
+    assert (narrow["features.1.weight"].shape[0], wide["features.1.weight"].shape[0]) == (8, 12)  # max(8, 24 w)
+
+
+def test_widen_refuses_a_wider_checkpoint_naming_it(train_small, collected, tmp_path, capsys):
+    train_small("n", "n", iterations=1, width=0.5)
+    cfg = tmp_path / "w.yaml"
+    cfg.write_text(yaml.safe_dump({"kind": "affordance", "model": "small", "width": 0.25, "input_scale": 0.5,
+                                   "gated": True, "iterations": 1, "init_from": "n/last.pt", "widen": True}))
+    assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
+    err = capsys.readouterr().err
+    assert "n/last.pt" in err and "widen needs a small net no wider than this run's (0.25)" in err
+    assert not (tmp_path / "run" / "last.pt").exists()
