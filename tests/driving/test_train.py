@@ -69,3 +69,10 @@ def test_widen_refuses_a_wider_checkpoint_naming_it(train_small, collected, tmp_
     err = capsys.readouterr().err
     assert "n/last.pt" in err and "widen needs a small net no wider than this run's (0.25)" in err
     assert not (tmp_path / "run" / "last.pt").exists()
+
+
+def test_widen_without_init_from_is_refused_naming_the_config(collected, tmp_path, capsys):
+    cfg = tmp_path / "w.yaml"
+    cfg.write_text(yaml.safe_dump({"kind": "affordance", "gated": True, "iterations": 1, "widen": True}))
+    assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
+    assert f"{cfg}: widen needs init_from" in capsys.readouterr().err
