@@ -1,6 +1,6 @@
 # train: issue 17's thirteenth CPU step, the capacity lever: G11 (zoo:affordance when the run started, the small
 # net at width 0.5) widened to width 1.0 with its function kept (Net2WiderNet, driving/widen.py; beyond the paper),
-# then trained 10,000 iterations with G11's recipe (drv200, a fresh Adam at lr 1e-4, cosine to 0, the weights'
+# then trained 12,000 iterations with G11's recipe (drv200, a fresh Adam at lr 1e-4, cosine to 0, the weights'
 # moving average at 0.999, to_LL / to_RR / to_L / to_R weighted 2x); selection on val as before. Step 11 found the
 # width-0.5 net does not fit to_L / to_RR even on its own training frames: does twice the channels?
 # Recorded run: docs/results.md ("Issue 17, thirteenth CPU step").
@@ -13,7 +13,7 @@ optimizer: adam
 lr: 0.0001
 lr_schedule: cosine
 batch_size: 64
-iterations: 10000
+iterations: 12000
 mirror: true
 val_every: 1000
 val_max_samples: 2000
@@ -23,7 +23,7 @@ loss: l1
 gated: true
 gate_weight: 0.05
 select_by: table1
-max_minutes: 80
+max_minutes: 100
 ema_decay: 0.999
 init_from: zoo:affordance  # set G11 (zoo:affordance when the run started), width 0.5
 widen: true  # its channels copied to width 1.0, its function kept (driving/widen.py)
