@@ -51,7 +51,8 @@ def main() -> None:
     print(f"gt (no rendering): {r:.0f} steps/s = {r / 10:.1f}x real time at 10 Hz")
     r = run(max(50, args.steps // 3), None, render_only=True)
     print(f"render only (+ gt indicators): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    for model, width, scale in (("small", 0.5, 0.5), ("small", 0.5, 1.0), ("small", 1.0, 1.0), ("paper", 1.0, 1.0)):
+    for model, width, scale in (("small", 0.5, 0.5), ("small", 1.0, 0.5), ("small", 0.5, 1.0), ("small", 1.0, 1.0),
+                                 ("paper", 1.0, 1.0)):
         spec = AffordanceSpec(task="affordance", model=model, width=width, input_scale=scale)
         for fmt in ("contiguous", "channels_last"):
             net = build_affordance_net(spec)
@@ -59,10 +60,11 @@ def main() -> None:
                 net = net.to(memory_format=torch.channels_last)
             r = run(max(50, args.steps // 3), AffordancePredictor(net, spec))
             print(f"render + {model} net (width {width}, input_scale {scale}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    spec = AffordanceSpec(task="affordance", model="small", width=0.5, input_scale=0.5, gated=True)
-    for tta in (False, True):
+    for width, tta in ((0.5, False), (0.5, True), (1.0, False)):  # the shipped gated nets' shapes (zoo:affordance)
+        spec = AffordanceSpec(task="affordance", model="small", width=width, input_scale=0.5, gated=True)
         r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
-        print(f"render + small gated net (width 0.5, input_scale 0.5), mirror_tta {tta}: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+        print(f"render + small gated net (width {width}, input_scale 0.5), mirror_tta {tta}: {r:.1f} steps/s = "
+              f"{r / 10:.1f}x real time at 10 Hz")
 
 
 if __name__ == "__main__":
