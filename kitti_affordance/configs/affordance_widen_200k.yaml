@@ -3,6 +3,7 @@
 # then trained 12,000 iterations with G11's recipe (drv200, a fresh Adam at lr 1e-4, cosine to 0, the weights'
 # moving average at 0.999, to_LL / to_RR / to_L / to_R weighted 2x); selection on val as before. Step 11 found the
 # width-0.5 net does not fit to_L / to_RR even on its own training frames: does twice the channels?
+# Its best.pt (the average at 8,000) is set N: zoo:affordance since 2026-12-21 (G11 now zoo:affordance_g11).
 # Recorded run: docs/results.md ("Issue 17, thirteenth CPU step").
 kind: affordance
 model: small
@@ -25,7 +26,7 @@ gate_weight: 0.05
 select_by: table1
 max_minutes: 100
 ema_decay: 0.999
-init_from: zoo:affordance  # set G11 (zoo:affordance when the run started), width 0.5
+init_from: zoo:affordance_g11  # set G11 (zoo:affordance when the run started), width 0.5
 widen: true  # its channels copied to width 1.0, its function kept (driving/widen.py)
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 2.0
