@@ -22,6 +22,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from kitti_affordance.training.checkpoints import mismatched_tensors
+
 Tensor = torch.Tensor
 
 
@@ -90,6 +92,6 @@ def _spread_fc(w: Tensor, g: Tensor, noise: float, generator: torch.Generator) -
 
 def _check_shapes(out: dict[str, Tensor], target: dict[str, Tensor]) -> None:
     """ValueError unless ``out`` has ``target``'s keys and shapes (the nets differ in more than width)."""
-    wrong = sorted(set(out) ^ set(target)) or [k for k in target if out[k].shape != target[k].shape]
+    wrong = mismatched_tensors(target, out)
     if wrong:
         raise ValueError(f"the nets differ in more than width ({len(wrong)} tensor(s), e.g. {wrong[0]})")

@@ -73,6 +73,12 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     return ckpt
 
 
+def mismatched_tensors(own: dict[str, torch.Tensor], theirs: dict[str, torch.Tensor]) -> list[str]:
+    """Names of the tensors in which two state dicts differ: those only one has (sorted), else those
+    of another shape; empty when they fit name for name and shape for shape."""
+    return sorted(set(own) ^ set(theirs)) or [k for k in own if tuple(own[k].shape) != tuple(theirs[k].shape)]
+
+
 def check_resumable(path: Path, ckpt: dict[str, Any], kind: str, model: torch.nn.Module,
                     advice: str = "choose another --work-dir", fresh: str = "") -> None:
     """:class:`BadInput` unless checkpoint ``ckpt`` (read from ``path``) is of ``kind`` and fits
@@ -83,7 +89,7 @@ def check_resumable(path: Path, ckpt: dict[str, Any], kind: str, model: torch.nn
         raise BadInput(path, f"is a {ckpt.get('kind')!r} checkpoint; this run trains {kind!r} ({advice})")
     theirs = ckpt["model"]
     own = {k: v for k, v in model.state_dict().items() if not (fresh and k.startswith(fresh) and k not in theirs)}
-    wrong = sorted(set(own) ^ set(theirs)) or [k for k in own if tuple(own[k].shape) != tuple(theirs[k].shape)]
+    wrong = mismatched_tensors(own, theirs)
     if wrong:
         raise BadInput(path, f"is a {kind!r} checkpoint of another net shape ({len(wrong)} tensor(s) differ, "
                              f"e.g. {wrong[0]}); this run's config builds a different net ({advice})")
