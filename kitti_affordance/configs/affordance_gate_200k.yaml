@@ -3,7 +3,8 @@
 # average at 0.999, to_LL / to_RR / to_L / to_R weighted 2x) but the logits' cross-entropy weighted 5x (gate_weight
 # 0.25, N's 0.05). Why: 61.5 % of to_L's test error is in the 6.6 % of active frames its gate reads inactive, most
 # within 0.1 m of the 1.2 m on-marking boundary. Its control run, the same with N's 0.05, is
-# configs/affordance_gate_200k_control.yaml; both selected on val.
+# configs/affordance_gate_200k_control.yaml; both selected on val. This arm did worse on val than its control and
+# than N (drv50 whole val 0.712 / 0.684 / 0.696): not shipped. Recorded run: docs/results.md ("Issue 17, fourteenth CPU step").
 kind: affordance
 model: small
 width: 1.0
@@ -25,6 +26,6 @@ gate_weight: 0.25
 select_by: table1
 max_minutes: 60
 ema_decay: 0.999
-init_from: zoo:affordance  # set N (zoo:affordance when the run started), width 1.0
+init_from: zoo:affordance_n  # set N (zoo:affordance when the run started), width 1.0
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 2.0

@@ -163,6 +163,7 @@ BUNDLED_BY_FILE = {
     "affordance_focus_200k_continue.yaml": _AFF,
     "affordance_widen_200k.yaml": _AFF,
     "affordance_gate_200k.yaml": _AFF, "affordance_gate_200k_control.yaml": _AFF,
+    "affordance_width1_continue.yaml": _AFF, "affordance_width1_focus4.yaml": _AFF,
     "reflex.yaml": _AFF, "reflex_light.yaml": _AFF,
 }
 BUNDLED = [(name, *mc) for name, mc in sorted(BUNDLED_BY_FILE.items())]

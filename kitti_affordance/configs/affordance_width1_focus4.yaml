@@ -1,0 +1,29 @@
+# train: issue 17's fifteenth CPU step, the column weight: set P (zoo:affordance when the run started, width 1.0)
+# trained 6,000 iterations more with its recipe but the four columns still over the paper on test (to_LL / to_RR /
+# to_L / to_R: their regressions and the logits deciding their state) weighted 4x, not 2x: the nine others pass with
+# room (angle 0.36x, dist_RR 0.48x). Its other arm, the recipe unchanged, is configs/affordance_width1_continue.yaml.
+# Selection on val.
+kind: affordance
+model: small
+width: 1.0
+input_scale: 0.5
+dropout: 0.3
+optimizer: adam
+lr: 0.0001
+lr_schedule: cosine
+batch_size: 64
+iterations: 6000
+mirror: true
+val_every: 1000
+val_max_samples: 2000
+workers: 0
+device: auto
+loss: l1
+gated: true
+gate_weight: 0.05
+select_by: table1
+max_minutes: 60
+ema_decay: 0.999
+init_from: zoo:affordance  # set P (zoo:affordance when the run started), width 1.0
+focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
+focus_weight: 4.0
