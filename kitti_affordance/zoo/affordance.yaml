@@ -15,8 +15,10 @@ description: 'The light affordance ConvNet (small net, width 1.0, input_scale 0.
   lowest mean ratio on drv50''s whole val of N, P and the other arm (0.684; N 0.696, the other arm 0.712)
   and 0 collisions on development roads 0-4 (smallest gap 9.09 m); N''s architecture, so N''s closed-loop
   speed (32.8x real time on one core, benchmarks/drive.py). It replaced N as zoo:affordance on 2026-12-21.
-  Test: 9 of 13 columns at or under the paper''s ConvNet (mean ratio 0.766, N 0.782). The default of drive
-  --perception convnet and perceive (docs/results.md).'
+  Test: 9 of 13 columns at or under the paper''s ConvNet (mean ratio 0.766, N 0.782; 0.724 read with --mirror-tta);
+  200 km of evaluation roads 1000-1009: 0 collisions, 0 s off road, p95 centre offset 0.082-0.144 m, smallest
+  gap 4.96 m (road 1009, a late read of a car cutting in 16 m ahead; N 6.65 m, gt 8.48 m). The default
+  of drive --perception convnet and perceive (docs/results.md).'
 data:
   command: collect_driving --out drv200 --frames 200000 --seed 31 --workers 2 (configs/collect_driving.yaml;
     7 min 19 s on 2026-12-21, alone); its first 50,000 rows equal drv50's (checked), split by road
@@ -55,8 +57,17 @@ metrics:
     mae_toMarking_R: 0.3193
     mae_dist_L: 6.7298
     mae_dist_R: 6.8282
-  note: Table 1 layout (angle rad, the rest m) on drv50's 9,844 test frames (50 test roads)
-  command: evaluate --affordance aff_P/best.pt --data drv50 --split test --out eval_aff_P_test
+    drive_km: 200.01
+    drive_collisions: 0
+    drive_collisions_per_100km: 0.0
+    drive_offroad_s: 0.0
+    drive_p95_center_offset_max_m: 0.144
+    drive_min_gap_m: 4.96
+  note: Table 1 layout (angle rad, the rest m) on drv50's 9,844 test frames (50 test roads); drive on
+    evaluation roads 1000-1009, 20 km each, without the blind-spot sensor
+  command: evaluate --affordance aff_P/best.pt --data drv50 --split test --out eval_aff_P_test; OMP_NUM_THREADS=1
+    drive --perception convnet --checkpoint aff_P/best.pt --km 20 --seeds 1000-1004 --out ev_aff_P_a/drive.json
+    (and 1005-1009 into ev_aff_P_b, beside it)
 code: main 3f0d67c (configs/affordance_gate_200k_control.yaml as committed there, its init_from then zoo:affordance
   = N)
 size_bytes: 1702007
