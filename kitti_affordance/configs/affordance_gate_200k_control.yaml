@@ -1,7 +1,8 @@
 # train: the control run of configs/affordance_gate_200k.yaml (issue 17's fourteenth CPU step): set N
 # (zoo:affordance when the run started) trained 6,000 iterations more with N's recipe unchanged (gate_weight 0.05), so
 # the state-gate lever's effect is told apart from that of training longer. Selection on val.
-# Its best.pt (the average at 5,000) is set P: zoo:affordance since 2026-12-21 (N now zoo:affordance_n).
+# Its best.pt (the average at 5,000) is set P: zoo:affordance on 2026-12-21 until set R, now zoo:affordance_p
+# (N zoo:affordance_n).
 # Recorded run: docs/results.md ("Issue 17, fourteenth CPU step").
 kind: affordance
 model: small
