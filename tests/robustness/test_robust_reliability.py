@@ -197,9 +197,8 @@ def _interrupt_when(proc: subprocess.Popen, ready, timeout: float = 120) -> None
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
 
 
-def _run_interrupted(argv: list[str], ready) -> tuple[int, str]:
-    proc = subprocess.Popen([sys.executable, "-m", *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+def _run_interrupted(cmd: list[str], ready) -> tuple[int, str]:
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         _interrupt_when(proc, ready)
         _, err = proc.communicate(timeout=120)
@@ -212,14 +211,16 @@ def _run_interrupted(argv: list[str], ready) -> tuple[int, str]:
 @pytest.mark.parametrize("name", ["make_synthetic_kitti", "collect_driving"])  # prepare_kitti: below
 def test_ctrl_c_with_pool_workers_is_one_line_and_exit_130(tmp_path, name):
     out = tmp_path / "out ü"
+    cmd = None  # the command interrupted: the CLI module itself unless a slowed wrapper is needed
     if name == "collect_driving":
         argv = ["kitti_affordance.cli.collect_driving", "--out", str(out), "--frames", "400", "--seed", "0",
                 "--workers", "2", "--no-progress"]
+        cmd = [sys.executable, "-c", _SLOW_COLLECT, *argv[1:]]  # 400 frames can end within a second
 
-        def ready() -> bool:  # images.npy's temporary file is open: the workers are driving
+        def ready() -> bool:  # images.npy's temporary file is open: the workers are in their episodes
             if not leftovers(out):
                 return False
-            time.sleep(1.0)
+            time.sleep(0.5)
             return True
     elif name == "make_synthetic_kitti":
         argv = ["kitti_affordance.cli.make_synthetic_kitti", "--out", str(out), "--frames", "40", "--seed", "0",
@@ -232,13 +233,29 @@ def test_ctrl_c_with_pool_workers_is_one_line_and_exit_130(tmp_path, name):
         argv = ["kitti_affordance.cli.prepare_kitti", "--root", str(root), "--out", str(out), "--workers", "2",
                 "--no-progress"]
         ready = lambda: any((out / ".cache").glob("*.npz"))  # noqa: E731
-    rc, err = _run_interrupted(argv, ready)
+    rc, err = _run_interrupted(cmd or [sys.executable, "-m", *argv], ready)
     assert rc == 130, err[-3000:]
     assert "Traceback" not in err and "KeyboardInterrupt" not in err, err[-3000:]
     assert _error_lines(err, name) == [f"{name}: interrupted; rerun to resume"], err[-3000:]
     assert leftovers(out) == [] and not (out / LOCK_NAME).exists()
     rerun = subprocess.run([sys.executable, "-m", *argv], capture_output=True, text=True, timeout=600)
     assert rerun.returncode == 0, rerun.stderr[-3000:]
+
+
+# collect_driving's 400 frames take about a second on a fast machine, so the Ctrl-C could land after
+# the run: the wrapper makes each episode start 3 s late (the forked workers inherit it), so that it lands
+# while both workers are inside their episodes.
+_SLOW_COLLECT = """
+import sys, time
+from kitti_affordance.driving import collect
+real = collect._record_episode
+def slow(*args, **kwargs):
+    time.sleep(3.0)
+    return real(*args, **kwargs)
+collect._record_episode = slow
+from kitti_affordance.cli.collect_driving import main
+sys.exit(main(sys.argv[1:]))
+"""
 
 
 # prepare_kitti runs through 24 frames in about a second: the command is started through a
