@@ -242,36 +242,28 @@ def test_ctrl_c_with_pool_workers_is_one_line_and_exit_130(tmp_path, name):
     assert rerun.returncode == 0, rerun.stderr[-3000:]
 
 
+def _slowed(module: str, function: str, seconds: float, command: str) -> str:
+    """A ``python -c`` script that runs ``command``'s CLI with ``module.function`` made ``seconds`` late
+    on each call; pool workers are forked, so they inherit it."""
+    return f"""
+import sys, time
+from kitti_affordance.{module.rpartition('.')[0]} import {module.rpartition('.')[2]} as mod
+real = mod.{function}
+def slow(*args, **kwargs):
+    time.sleep({seconds})
+    return real(*args, **kwargs)
+mod.{function} = slow
+from kitti_affordance.cli.{command} import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 # collect_driving's 400 frames take about a second on a fast machine, so the Ctrl-C could land after
-# the run: the wrapper makes each episode start 3 s late (the forked workers inherit it), so that it lands
-# while both workers are inside their episodes.
-_SLOW_COLLECT = """
-import sys, time
-from kitti_affordance.driving import collect
-real = collect._record_episode
-def slow(*args, **kwargs):
-    time.sleep(3.0)
-    return real(*args, **kwargs)
-collect._record_episode = slow
-from kitti_affordance.cli.collect_driving import main
-sys.exit(main(sys.argv[1:]))
-"""
-
-
-# prepare_kitti runs through 24 frames in about a second: the command is started through a
-# wrapper that makes each frame take 0.3 s (the forked workers inherit it), so that the terminal's
-# Ctrl-C lands while both workers are inside frames.
-_SLOW_PREPARE = """
-import sys, time
-from kitti_affordance.ranging import prepare
-real = prepare.process_frame
-def slow(*args, **kwargs):
-    time.sleep(0.3)
-    return real(*args, **kwargs)
-prepare.process_frame = slow
-from kitti_affordance.cli.prepare_kitti import main
-sys.exit(main(sys.argv[1:]))
-"""
+# the run: each episode starts 3 s late, so that it lands while both workers are inside their episodes.
+_SLOW_COLLECT = _slowed("driving.collect", "_record_episode", 3.0, "collect_driving")
+# prepare_kitti runs through 24 frames in about a second: each frame takes 0.3 s more, so that the
+# terminal's Ctrl-C lands while both workers are inside frames.
+_SLOW_PREPARE = _slowed("ranging.prepare", "process_frame", 0.3, "prepare_kitti")
 
 
 def test_ctrl_c_in_prepare_kitti_with_pool_workers_is_one_line_and_resumes(tmp_path):
