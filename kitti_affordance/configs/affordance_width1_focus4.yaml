@@ -1,7 +1,7 @@
 # train: issue 17's fifteenth CPU step, the column weight: set P (zoo:affordance when the run started, width 1.0)
-# trained 6,000 iterations more with its recipe but the four columns still over the paper on test (to_LL / to_RR /
-# to_L / to_R: their regressions and the logits deciding their state) weighted 4x, not 2x: the nine others pass with
-# room (angle 0.36x, dist_RR 0.48x). Its other arm, the recipe unchanged, is configs/affordance_width1_continue.yaml.
+# trained 6,000 iterations more with its recipe but the four columns with P's highest val ratios to the paper (to_LL /
+# to_RR / to_L / to_R: their regressions and the logits deciding their state) weighted 4x, not 2x: the nine others are
+# at 0.76x or less on val (angle 0.36x, dist_RR 0.41x). Its other arm, the recipe unchanged, is configs/affordance_width1_continue.yaml.
 # Selection on val. Its best.pt (the average at 5,000) is set R: zoo:affordance since 2026-12-21 (P now
 # zoo:affordance_p). Recorded run: docs/results.md ("Issue 17, fifteenth CPU step").
 kind: affordance
