@@ -246,8 +246,8 @@ def _slowed(module: str, function: str, seconds: float, command: str) -> str:
     """A ``python -c`` script that runs ``command``'s CLI with ``module.function`` made ``seconds`` late
     on each call; pool workers are forked, so they inherit it."""
     return f"""
-import sys, time
-from kitti_affordance.{module.rpartition('.')[0]} import {module.rpartition('.')[2]} as mod
+import importlib, sys, time
+mod = importlib.import_module("kitti_affordance.{module}")
 real = mod.{function}
 def slow(*args, **kwargs):
     time.sleep({seconds})
