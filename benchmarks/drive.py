@@ -1,7 +1,8 @@
 """Closed-loop steps/s (run by hand): gt (no rendering), and render + affordance ConvNet
 inference (small nets, the light one of configs/affordance_light.yaml among them, and the paper net; untrained weights: the speed does not depend on them) on CPU,
 batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; the light gated
-net with mirror test-time averaging (``mirror_tta``: the net twice a step); and the render alone.
+net with mirror test-time averaging (``mirror_tta``: the net twice a step) and as the output average
+of 2 or 3 nets (``members``, driving/ensemble.py); and the render alone.
 
     .venv/bin/python benchmarks/drive.py [--steps 300]
 """
@@ -60,12 +61,12 @@ def main() -> None:
                 net = net.to(memory_format=torch.channels_last)
             r = run(max(50, args.steps // 3), AffordancePredictor(net, spec))
             print(f"render + {model} net (width {width}, input_scale {scale}, {fmt}): {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    for width, tta in ((0.5, False), (0.5, True), (1.0, False)):  # the shipped gated nets' shapes (zoo:affordance)
-        spec = AffordanceSpec(task="affordance", model="small", width=width, input_scale=0.5, gated=True)
+    for width, tta, k in ((0.5, False, 1), (0.5, True, 1), (1.0, False, 1), (1.0, True, 1), (1.0, False, 2),
+                          (1.0, True, 2), (1.0, False, 3)):  # the shipped gated nets' shapes; k: nets averaged
+        spec = AffordanceSpec(task="affordance", model="small", width=width, input_scale=0.5, gated=True, members=k)
         r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
-        print(f"render + small gated net (width {width}, input_scale 0.5), mirror_tta {tta}: {r:.1f} steps/s = "
-              f"{r / 10:.1f}x real time at 10 Hz")
-
+        print(f"render + small gated net (width {width}, input_scale 0.5, members {k}), mirror_tta {tta}: "
+              f"{r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
 if __name__ == "__main__":
     main()

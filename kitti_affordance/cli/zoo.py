@@ -1,11 +1,13 @@
-"""``zoo [list | show NAME | verify | add NAME --from W --card C]``: the trained nets shipped with the package.
+"""``zoo [list | show NAME | verify | add NAME --from W --card C | average --out W A B …]``: the trained nets shipped with the package.
 
 ``list`` (the default) prints one line per shipped net; ``show`` its card; ``verify`` checks every
 file against its card's sha256 (exit 2 on a mismatch). ``add`` (for maintainers) copies a
 finished run into the zoo: the checkpoint without its optimiser state (or the DPM model.npz),
 and a card = the hand-written provenance of ``--card`` (data and training commands, machine,
 measured metrics) + what the run itself says (iterations, the shipped weights' iteration, minutes,
-best val) + size and sha256.
+best val) + size and sha256. ``average`` (for maintainers, beyond the paper) writes the output average
+of affordance nets of one spec as one checkpoint in a folder that ``add`` ships
+(``driving/ensemble.py``).
 Any command that reads a checkpoint or a detector model takes ``zoo:NAME`` in its place.
 """
 
@@ -26,6 +28,9 @@ zoo show affordance
 zoo verify
 # (maintainers) ship a finished run: runs/near holds best.pt and report.json
 zoo add near --from runs/near --card provenance/near.yaml
+# (maintainers) two affordance nets of one spec read as one (outputs averaged), then scored or shipped
+zoo average --out runs/avg runs/a/best.pt runs/b/best.pt
+evaluate --affordance runs/avg/best.pt --data driving --split val
 """
 
 
@@ -42,6 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the run's work dir (best.pt or model.npz, report.json)")
     add.add_argument("--card", type=Path, required=True, help="YAML: description, data, training, metrics")
     add.add_argument("--zoo-dir", type=Path, default=None, help="zoo folder (default: the package's)")
+    avg = sub.add_parser("average", help="(maintainers) the output average of affordance nets as one checkpoint")
+    avg.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
+    avg.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
     add_output_flags(p, progress=False)
     add_examples(p, EXAMPLES)
     return p
@@ -153,6 +161,11 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(read_card(args.name), indent=1))
         elif action == "verify":
             print("\n".join(verify_zoo()))
+        elif action == "average":
+            from kitti_affordance.driving.ensemble import average_checkpoints
+
+            rep = average_checkpoints(args.members, args.out)
+            print(f"{args.out / 'best.pt'}: the output average of {len(rep['members'])} {rep['kind']} nets")
         else:
             card = add_to_zoo(args.name, args.source, args.card, args.zoo_dir)
             print(f"zoo:{card['name']}: {card['file']} ({card['size_bytes'] / 1e6:.2f} MB, sha256 {card['sha256'][:12]}…)")

@@ -16,6 +16,7 @@ FC 256, out; ``input_scale`` resizes the image inside it first). A collected set
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -59,6 +60,7 @@ class AffordanceSpec:
     dropout: float = 0.5
     input_scale: float = 1.0  # the 280×210 image is resized by this inside the net (small only)
     gated: bool = False  # affordance: activity and car-present logits beside the 13 (driving/gates.py)
+    members: int = 1  # > 1: the output average of that many nets of this spec (OutputAverage, beyond the paper)
 
     @property
     def out_dim(self) -> int:
@@ -144,10 +146,31 @@ class SmallAffordanceNet(nn.Module):
         return _heads_forward(self, x)
 
 
+class OutputAverage(nn.Module):
+    """Nets of one spec read as one (an option beyond the paper): ``B×D`` = the mean of the members'
+    raw ``B×D`` outputs, so the gated net's normalised regressions are averaged as regressions and its
+    state logits as logits before :func:`~kitti_affordance.driving.gates.decode_gated` decodes them
+    once. Its state dict holds member ``k``'s tensors under ``members.<k>.``; each member costs its
+    own forward pass (k nets: about k times one net's time)."""
+
+    def __init__(self, members: list[nn.Module]) -> None:
+        super().__init__()
+        self.members = nn.ModuleList(members)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.stack([m(x) for m in self.members]).mean(dim=0)
+
+
 def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
-    """The net of ``spec`` (``paper`` or ``small``)."""
+    """The net of ``spec`` (``paper`` or ``small``; an :class:`OutputAverage` of ``members`` of them
+    when ``members > 1``)."""
     if isinstance(spec, dict):
         spec = AffordanceSpec(**spec)
+    if spec.members < 1:
+        raise ValueError(f"members must be at least 1, got {spec.members}")
+    if spec.members > 1:
+        one = dataclasses.replace(spec, members=1)
+        return OutputAverage([build_affordance_net(one) for _ in range(spec.members)])
     if spec.task not in TASKS:
         raise ValueError(f"unknown task {spec.task!r}; known: {', '.join(TASKS)}")
     if spec.gated and spec.task != "affordance":

@@ -1,0 +1,69 @@
+"""Output averages of trained affordance nets as one checkpoint (an option beyond the paper).
+
+``zoo average --out W A.pt B.pt …`` writes ``W/best.pt``: a training-format checkpoint whose
+``model_spec`` is the members' own spec with ``members = k`` and whose weights are member ``i``'s
+under ``members.<i>.`` (:class:`~kitti_affordance.driving.nets.OutputAverage`), and ``W/report.json``
+naming the members, so every reader of a checkpoint (``evaluate --affordance``, ``drive
+--checkpoint``, ``zoo add``) takes it as one net. The members must be nets of one spec (the same
+task, architecture, width, input scale and gating), each a single net.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from kitti_affordance.core.errors import BadInput
+from kitti_affordance.core.fileio import write_report
+from kitti_affordance.core.zoo import resolve, sha256_file
+from kitti_affordance.driving.nets import TASKS, AffordanceSpec, spec_dict
+from kitti_affordance.training.checkpoints import CHECKPOINT_FORMAT, load_checkpoint, save_checkpoint
+
+
+def _member_spec(path: str | Path, ckpt: dict[str, Any]) -> AffordanceSpec:
+    """The single-net spec of member ``path``; :class:`BadInput` naming it otherwise."""
+    spec_d = ckpt.get("model_spec") or {}
+    if spec_d.get("task") not in TASKS:
+        raise BadInput(path, "not an affordance or reflex checkpoint")
+    try:
+        spec = AffordanceSpec(**spec_d)
+    except TypeError as err:
+        raise BadInput(path, f"its model_spec is not one this version reads ({err})") from None
+    if spec.members != 1:
+        raise BadInput(path, f"is already an average of {spec.members} nets (average single nets)")
+    return spec
+
+
+def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
+    """Write the output average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two)
+    to ``out_dir/best.pt`` and ``out_dir/report.json`` (each written atomically).
+
+    Returns:
+        The report's own keys: ``{"kind", "members": [{"checkpoint", "sha256", "iteration",
+        "best_val"}], "model_spec", "iterations_to"}`` (``iterations_to`` is None: no run of its own),
+        beside report.json's common ones (docs/reports.md).
+    """
+    t0 = time.time()
+    if len(members) < 2:
+        raise BadInput(None, f"an average needs at least two checkpoints, got {len(members)}")
+    ckpts = [load_checkpoint(m) for m in members]
+    specs = [_member_spec(m, c) for m, c in zip(members, ckpts, strict=True)]
+    for m, c, s in zip(members[1:], ckpts[1:], specs[1:], strict=True):
+        if s != specs[0] or c.get("kind") != ckpts[0].get("kind"):
+            raise BadInput(m, f"is a net of another spec ({spec_dict(s)}) than {members[0]} ({spec_dict(specs[0])})")
+    spec = spec_dict(AffordanceSpec(**{**spec_dict(specs[0]), "members": len(members)}))
+    listed = [{"checkpoint": str(m), "sha256": sha256_file(resolve(m)), "iteration": c.get("iteration"),
+               "best_val": c.get("best_val")} for m, c in zip(members, ckpts, strict=True)]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(out_dir / "best.pt", {
+        "format": CHECKPOINT_FORMAT, "kind": ckpts[0]["kind"], "iteration": None, "best_val": None,
+        "model": {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()},
+        "model_spec": spec, "meta": {"members": listed}})
+    own = {"kind": ckpts[0]["kind"], "members": listed, "model_spec": spec, "iterations_to": None}
+    write_report(out_dir, {"command": "zoo average", "inputs": {"checkpoints": [str(m) for m in members]},
+                           "outputs": [str(out_dir / "best.pt")],
+                           "did": f"wrote the output average of {len(members)} nets as one checkpoint",
+                           "skipped": [], "seconds": round(time.time() - t0, 2), **own})
+    return own
