@@ -28,9 +28,9 @@ zoo show affordance
 zoo verify
 # (maintainers) ship a finished run: runs/near holds best.pt and report.json
 zoo add near --from runs/near --card provenance/near.yaml
-# (maintainers) two affordance nets of one spec read as one (outputs averaged), then scored or shipped
+# (maintainers) two affordance nets of one spec read as one (outputs averaged): runs/avg/best.pt
+# is then scored (evaluate --affordance), driven (drive --checkpoint) or shipped (zoo add)
 zoo average --out runs/avg runs/a/best.pt runs/b/best.pt
-evaluate --affordance runs/avg/best.pt --data driving --split val
 """
 
 
@@ -102,10 +102,20 @@ def _run_facts(source: Path) -> tuple[Path, dict[str, Any]]:
     raise BadInput(source, "holds neither best.pt nor model.npz")
 
 
+def _training_facts(given: dict[str, Any], run: dict[str, Any], minutes: float | None,
+                    stopped: str | None) -> dict[str, Any]:
+    """The card's ``training``: the hand-written keys, then what the run says; a fact the run does not
+    have (an output average has no iterations or minutes of its own) keeps the hand-written value."""
+    facts = {"iterations": run["iterations"], "best_iteration": run["best_iteration"], "minutes": minutes,
+             "stopped": stopped, "best_val": run["best_val"]}
+    return {**given, **{k: v if v is not None else given.get(k) for k, v in facts.items()}}
+
+
 def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = None) -> dict[str, Any]:
     """Ship the run in ``source`` as ``zoo:<name>``: writes ``<zoo>/<name>.pt|.npz`` and the card
     ``<zoo>/<name>.yaml``; returns the card. Its ``training.iterations`` is how far the run went
-    (report.json's ``iterations_to``), ``best_iteration`` the iteration of the shipped best.pt."""
+    (report.json's ``iterations_to``), ``best_iteration`` the iteration of the shipped best.pt (of an
+    output average, ``zoo average``: each member's, and ``best_val`` each member's; no minutes)."""
     import yaml
 
     from kitti_affordance.core.config import read_yaml_mapping
@@ -124,6 +134,9 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         kept = export_weights(src, dst)
         run = {"kind": kept["kind"], "iterations": report.get("iterations_to", kept.get("iteration")),
                "best_iteration": kept.get("iteration"), "best_val": kept.get("best_val")}
+        if "members" in report:  # zoo average: no run of its own; each member's shipped iteration and val
+            run.update(best_iteration=[m["iteration"] for m in report["members"]],
+                       best_val=[m["best_val"] for m in report["members"]])
     else:
         from kitti_affordance.ranging.baselines.dpm.model import DPMModel
 
@@ -134,12 +147,10 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         rounds = (f"{st.get('root_mining_rounds')} root-mining + {st.get('latent_rounds')} latent rounds on "
                   f"{report.get('train_frames')} train frames") if st else None
         run = {"kind": "dpm", "iterations": rounds, "best_iteration": None, "best_val": None}
-    minutes = round(float(report["seconds"]) / 60.0, 1) if "seconds" in report else None
+    minutes = round(float(report["seconds"]) / 60.0, 1) if "seconds" in report and "members" not in report else None
     card = {"name": name, "file": dst.name, "kind": run["kind"], "description": given.get("description", ""),
             "data": given.get("data", {}),
-            "training": {**given.get("training", {}), "iterations": run["iterations"],
-                         "best_iteration": run["best_iteration"], "minutes": minutes,
-                         "stopped": report.get("stopped"), "best_val": run["best_val"]},
+            "training": _training_facts(given.get("training", {}), run, minutes, report.get("stopped")),
             "metrics": given.get("metrics", {}), "code": given.get("code", ""),
             "size_bytes": dst.stat().st_size, "sha256": sha256_file(dst)}
     write_text(zoo / f"{name}.yaml", yaml.safe_dump(card, sort_keys=False, allow_unicode=True, width=100))

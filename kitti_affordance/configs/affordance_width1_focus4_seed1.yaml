@@ -25,6 +25,6 @@ select_by: table1
 max_minutes: 60
 ema_decay: 0.999
 seed: 1
-init_from: zoo:affordance  # set R, width 1.0
+init_from: zoo:affordance_r  # set R (zoo:affordance when the run started), width 1.0
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 4.0

@@ -2,7 +2,8 @@
 # started, width 1.0) trained 6,000 iterations more with its own recipe (configs/affordance_width1_focus4.yaml:
 # to_LL / to_RR / to_L / to_R weighted 4x) under data-order seed 2 (every earlier step of R's chain drew seed 0,
 # so each saw the same batch order). Its sibling is configs/affordance_width1_focus4_seed1.yaml. Selection on
-# val. Recorded run: docs/results.md ("Issue 17, sixteenth CPU step").
+# val. Seed 2's best.pt is member 1 of zoo:affordance (the output average of the sixteenth step). Recorded run:
+# docs/results.md ("Issue 17, sixteenth CPU step").
 kind: affordance
 model: small
 width: 1.0
@@ -25,6 +26,6 @@ select_by: table1
 max_minutes: 60
 ema_decay: 0.999
 seed: 2
-init_from: zoo:affordance  # set R, width 1.0
+init_from: zoo:affordance_r  # set R (zoo:affordance when the run started), width 1.0
 focus: [toMarking_LL, toMarking_RR, toMarking_L, toMarking_R]
 focus_weight: 4.0

@@ -63,9 +63,14 @@ def test_zoo_average_then_zoo_add_ships_it_as_one_net(tmp_path: Path, capsys) ->
     assert [Path(m["checkpoint"]).name for m in report["members"]] == ["a.pt", "b.pt"]
     assert report["model_spec"]["members"] == 2 and report["command"] == "zoo average"
     card = tmp_path / "card.yaml"
-    card.write_text(yaml.safe_dump({"data": {"command": "tiny"}, "training": {"command": "zoo average"},
+    card.write_text(yaml.safe_dump({"data": {"command": "tiny"},
+                                    "training": {"command": "zoo average", "iterations": "10 + 20", "minutes": 2.5},
                                     "metrics": {"split": "val", "command": "evaluate", "values": {"ratio": 1.0}}}))
     assert main(["add", "tiny", "--from", str(tmp_path / "W"), "--card", str(card), "--zoo-dir", str(tmp_path / "zoo")]) == 0
+    shipped_card = yaml.safe_load((tmp_path / "zoo" / "tiny.yaml").read_text())
+    assert shipped_card["training"]["best_iteration"] == [10, 20] and shipped_card["training"]["best_val"] == [1.5, 2.5]
+    # no run of its own: the hand-written iterations and minutes stay (a training run's own would win)
+    assert (shipped_card["training"]["iterations"], shipped_card["training"]["minutes"]) == ("10 + 20", 2.5)
     shipped, _ = load_affordance_checkpoint(tmp_path / "zoo" / "tiny.pt")
     x = torch.from_numpy(_frames(2)).permute(0, 3, 1, 2)
     with torch.no_grad():
@@ -84,3 +89,14 @@ def test_members_of_another_spec_or_one_alone_are_refused_naming_the_file(tmp_pa
     with pytest.raises(BadInput, match="already an average of 2"):
         average_checkpoints([tmp_path / "avg" / "best.pt", a], tmp_path / "out")
     assert not (tmp_path / "out").exists()  # nothing written for a refused average
+
+
+def test_the_layer_views_look_into_the_first_member(tmp_path: Path) -> None:
+    from kitti_affordance.viz.response import load_net
+
+    a, b = _checkpoint(tmp_path / "a.pt", 1), _checkpoint(tmp_path / "b.pt", 2)
+    average_checkpoints([a, b], tmp_path / "avg")
+    net, size, task = load_net(tmp_path / "avg" / "best.pt")
+    first = torch.load(a, map_location="cpu", weights_only=True)["model"]
+    assert (size, task) == ((210, 280), "affordance") and hasattr(net, "features")
+    assert all(torch.equal(v, first[k]) for k, v in net.state_dict().items())
