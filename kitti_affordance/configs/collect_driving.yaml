@@ -13,6 +13,8 @@ jitter: 0.5
 test_textures_mod: 8        # texture ids ≡ 7 (mod 8) are test-only
 test_shapes: [4]            # coupe: test-only body shape
 test_colours: 4             # the last 4 palette colours are test-only
+val_held_out: false         # true: val roads hold out textures ≡ 6 (mod 8) and val_colours of their own too
+val_colours: 2              # with val_held_out: the 2 palette colours before the test-only ones (val and test only)
 view_prob: 0.5              # share of recorded frames rendered from a turned and shifted pose (0: none)
 view_angle: 0.3             # rad: heading offset uniform in ±this
 view_shift: 1.2             # m: lateral offset uniform in ±this (kept on the road)

@@ -11,7 +11,8 @@ traffic and perturbations from its own generator ``numpy.random.default_rng([see
 road is named by (seed, episode) and never coincides with a ``drive`` road (those come from a
 single integer seed). *Test* roads are drawn with textures, body shapes and colours that no
 train or val road uses (the paper holds out tracks and cars); val roads look like train roads
-and serve model selection only (docs/driving.md). Output folder: ``images.npy`` (N×210×280×3 uint8 RGB),
+and serve model selection only, unless ``val_held_out`` gives them textures and colours of their
+own, which no train road uses either (docs/driving.md "Splits and roads"). Output folder: ``images.npy`` (N×210×280×3 uint8 RGB),
 ``labels.parquet`` (``episode``, ``split``, ``step``, the 13 indicators in physical units,
 ``steer`` rad, ``speed`` m/s, ``n_lanes``, ``texture_id``, ``view_dtheta`` rad and
 ``view_dd`` m: the augmentation's heading and lateral offsets, 0 for unchanged frames),
@@ -72,6 +73,8 @@ class CollectConfig:
     test_textures_mod: int = at_least(8, 1)  # texture ids ≡ 7 (mod 8) are test-only
     test_shapes: tuple[int, ...] = at_least((4,), 0)  # coupe: test-only body shape
     test_colours: int = at_least(4, 0)  # the last 4 palette colours are test-only
+    val_held_out: bool = False  # val roads hold out appearance too: texture ids ≡ 6 (mod 8) and val_colours
+    val_colours: int = at_least(2, 0)  # with val_held_out: the palette colours before the test-only ones, val and test only
     view_prob: float = fraction(0.5)  # share of recorded frames rendered from an offset pose (0: none)
     view_angle: float = at_least(0.3, 0)  # rad: heading offset uniform in ±this
     view_shift: float = at_least(1.2, 0)  # m: lateral offset uniform in ±this (kept on the road)
@@ -104,27 +107,48 @@ def _check_cycle(cfg: CollectConfig) -> None:
     bad = [s for s in cfg.split_cycle if s not in SPLITS]
     if not cfg.split_cycle or bad:
         raise BadInput(None, f"split_cycle must be a non-empty list of train / val / test, got {list(cfg.split_cycle)}")
+    if cfg.val_held_out and (cfg.test_textures_mod < 3 or len(PALETTE) - cfg.test_colours - cfg.val_colours < 1):
+        raise BadInput(None, f"val_held_out needs test_textures_mod >= 3 and a colour left for train roads "
+                             f"({len(PALETTE)} palette colours, test_colours {cfg.test_colours}, val_colours {cfg.val_colours})")
 
 
-def _episode_world(rng: np.random.Generator, ep: int, test: bool, cfg: CollectConfig,
+def _texture_for(split: str, tex: int, cfg: CollectConfig) -> int:
+    """Texture id of a ``split`` road drawn as ``tex``: test roads take the residue m − 1 (mod
+    ``test_textures_mod`` = m), and with ``val_held_out`` val roads m − 2; other roads step down
+    past the held-out residues (to m − 2, or m − 3 with ``val_held_out``) within their block of m."""
+    m = cfg.test_textures_mod
+    held = (m - 1, m - 2) if cfg.val_held_out else (m - 1,)
+    own = {"test": m - 1, "val": m - 2 if cfg.val_held_out else None}.get(split)
+    if own is not None:
+        return tex - tex % m + own
+    if tex % m in held:
+        return tex - tex % m + m - 1 - len(held)
+    return tex
+
+
+def _colours_for(split: str, cfg: CollectConfig) -> np.ndarray:
+    """Palette indices a ``split`` road's cars are drawn from: all on test roads; on val roads all
+    but the test-only ones; on train roads (and on val roads without ``val_held_out``) all but
+    the test-only ones and, with ``val_held_out``, the val-only ones before them."""
+    n_col = len(PALETTE) - cfg.test_colours
+    if split == "test":
+        return np.arange(len(PALETTE))
+    if split == "val" or not cfg.val_held_out:
+        return np.arange(n_col)
+    return np.arange(n_col - cfg.val_colours)
+
+
+def _episode_world(rng: np.random.Generator, ep: int, split: str, cfg: CollectConfig,
                    length: float) -> World:
     lanes = 1 + ep % 3
     road = Road.random(rng, n_lanes=lanes, length=length)
-    m = cfg.test_textures_mod
-    tex = road.texture_id
-    if test and tex % m != m - 1:
-        tex = tex - tex % m + m - 1
-    if not test and tex % m == m - 1:
-        tex -= 1
-    road = dataclasses.replace(road, texture_id=int(tex))
+    road = dataclasses.replace(road, texture_id=int(_texture_for(split, road.texture_id, cfg)))
     all_shapes = np.arange(len(SHAPES))
     held = np.isin(all_shapes, cfg.test_shapes)
-    shapes = tuple(int(s) for s in (all_shapes if test else all_shapes[~held]))
-    n_col = len(PALETTE)
-    colours = np.arange(n_col) if test else np.arange(n_col - cfg.test_colours)
+    shapes = tuple(int(s) for s in (all_shapes if split == "test" else all_shapes[~held]))
     traffic = TrafficParams(density=float(rng.uniform(0.0, cfg.density_max)))
     return World.random(rng, road=road, traffic=traffic, start_speed=float(rng.uniform(8.0, 20.0)),
-                        bodies=shapes, colors=colours)
+                        bodies=shapes, colors=_colours_for(split, cfg))
 
 
 def _perturbed_command(world: World, truth: np.ndarray, ctrl: Controller, rng: np.random.Generator,
@@ -166,7 +190,7 @@ def _record_episode(seed: int, ep: int, cap: int, cfg: CollectConfig) -> _Episod
     split = cfg.split_cycle[ep % len(cfg.split_cycle)]
     rng = np.random.default_rng([seed, ep])
     renderer = _renderer()
-    world = _episode_world(rng, ep, split == "test", cfg, cfg.episode_steps * 25.0 * 0.1 + 500.0)
+    world = _episode_world(rng, ep, split, cfg, cfg.episode_steps * 25.0 * 0.1 + 500.0)
     ctrl = Controller(ControllerConfig(max_accel=world.host.params.max_accel,
                                        max_decel=world.host.params.max_decel))
     jitter = Jitter.draw(rng, cfg.jitter)

@@ -283,3 +283,40 @@ def test_frames_copy_without_copy_file_range(tmp_path, monkeypatch):
         assert C._copy_some(s.fileno(), d.fileno(), 500_000) == 156_000
         assert C._copy_some(s.fileno(), d.fileno(), 10) == 0
     assert dst.read_bytes() == payload
+
+
+def test_val_roads_can_hold_out_an_appearance_of_their_own(tmp_path):
+    """``val_held_out``: val roads take texture ids ≡ 6 (mod 8) and two colours of their own, which
+    no train road uses; test roads keep ≡ 7 and the last four colours. Off (the default), val
+    roads share the train roads' textures: a drawn id ≡ 6 stays, ≡ 7 steps down to 6."""
+    from kitti_affordance.driving.collect import _colours_for, _episode_world, _texture_for
+    from kitti_affordance.sim.scene import PALETTE
+
+    shared, held = CollectConfig(), CollectConfig(val_held_out=True)
+    assert [_texture_for("val", t, shared) for t in (14, 15, 9)] == [14, 14, 9]
+    assert [_texture_for("train", t, shared) for t in (14, 15, 9)] == [14, 14, 9]
+    assert [_texture_for("val", t, held) for t in (14, 15, 9)] == [14, 14, 14]
+    assert [_texture_for("train", t, held) for t in (14, 15, 9)] == [13, 13, 9]
+    assert [_texture_for("test", t, held) for t in (14, 15, 9)] == [15, 15, 15]
+    # 24 palette colours: test all, val the first 20, train (held out) the first 18
+    assert [len(_colours_for(s, held)) for s in ("train", "val", "test")] == [18, 20, 24]
+    assert [len(_colours_for(s, shared)) for s in ("train", "val", "test")] == [20, 20, 24]
+    dense = CollectConfig(val_held_out=True, density_max=40.0)
+    colours = np.concatenate([_episode_world(np.random.default_rng(k), 0, "train", dense, 3000.0).traffic.color
+                              for k in range(16)])
+    assert len(colours) > 40 and {tuple(c) for c in colours} <= {tuple(c) for c in PALETTE[:18]}
+    cfg = CollectConfig(episode_steps=12, record_every=4, split_cycle=("train", "val", "test"), view_prob=0.0,
+                        val_held_out=True)
+    collect_driving(tmp_path / "h", 27, seed=2, config=cfg, progress=False)
+    labels = read_driving_set(tmp_path / "h")[1]
+    tex = labels.groupby("split")["texture_id"].apply(lambda s: set(s % 8))
+    assert tex["val"] == {6} and tex["test"] == {7} and not tex["train"] & {6, 7}
+
+
+def test_val_held_out_needs_room_for_it(tmp_path):
+    from kitti_affordance.core.errors import BadInput
+
+    with pytest.raises(BadInput, match="val_held_out"):
+        collect_driving(tmp_path / "x", 3, seed=0, config=CollectConfig(val_held_out=True, val_colours=20),
+                        progress=False)
+    assert not (tmp_path / "x").exists()
