@@ -280,12 +280,20 @@ class Controller:
     def _smooth_accel(self, acc_des: float, emergency: bool) -> float:
         """The acceleration command (m/s²): ``acc_des`` clipped to the comfortable braking and
         reached at a limited rate (jerk), as a car's drive-by-wire would; an emergency (speed
-        far above the desired one) brakes up to ``max_decel`` at the faster ``emergency_jerk``."""
+        far above the desired one) brakes up to ``max_decel`` at the faster ``emergency_jerk``, and
+        braking beyond ``comfort_decel`` is released at that rate too, down to ``comfort_decel``
+        (released at the comfort jerk, 8 m/s² took 2.7 s and shed 38 km/h: an emergency below that
+        speed ended at a standstill whatever the road ahead)."""
         cfg = self.config
         lo = -cfg.max_decel if emergency else -cfg.comfort_decel
         target = _clamp(acc_des, lo, cfg.max_accel)
-        rate = (cfg.emergency_jerk if emergency and target < self.acc_cmd else cfg.comfort_jerk) * cfg.dt
-        self.acc_cmd += _clamp(target - self.acc_cmd, -rate, rate)
+        braking_harder = emergency and target < self.acc_cmd
+        releasing_emergency = target > self.acc_cmd and self.acc_cmd < -cfg.comfort_decel
+        rate = (cfg.emergency_jerk if braking_harder or releasing_emergency else cfg.comfort_jerk) * cfg.dt
+        step = _clamp(target - self.acc_cmd, -rate, rate)
+        if releasing_emergency:  # as fast as it came, down to the comfort braking; comfortably from there
+            step = min(step, max(-cfg.comfort_decel - self.acc_cmd, cfg.comfort_jerk * cfg.dt))
+        self.acc_cmd += step
         return self.acc_cmd
 
     def _objective_gap(self, ind: np.ndarray, act: np.ndarray) -> float:

@@ -64,6 +64,19 @@ def test_lane_change_left_first_then_right_then_slow_down():
     assert brakes == pytest.approx([0.3125, 0.625, 0.9375, 1.0]) and cmd.throttle == 0.0
 
 
+def test_an_emergency_brake_is_released_fast_down_to_comfort_braking():
+    """Braked to 8 m/s² behind a car 12 m ahead (as above), the car is gone and the host is at the
+    desired 20 m/s (asks 0 m/s²): the braking beyond 3 m/s² goes at the emergency 25 m/s³ (2.5 m/s²
+    a step: −5.5, −3.0), then at the comfort 3 m/s³ (−2.7, −2.4); brake = −a/8. Released at the
+    comfort jerk all the way (−7.7, −7.4, …), 8 m/s² took 2.7 s and shed 38 km/h."""
+    c = Controller(ControllerConfig(overtake_timer_s=0.0))
+    for _ in range(4):
+        c.step(in_lane(mm=12.0, ll=12.0, rr=12.0), 20.0)
+    assert c.acc_cmd == pytest.approx(-8.0)
+    brakes = [c.step(in_lane(ll=12.0, rr=12.0), 20.0).brake for _ in range(4)]
+    assert brakes == pytest.approx([5.5 / 8, 3.0 / 8, 2.7 / 8, 2.4 / 8])
+
+
 def test_comfortable_braking_is_rate_and_magnitude_limited():
     c = Controller()
     # car 40 m ahead at 20 m/s: OV 20·(1 − e^(−2.7)) = 18.6559 m/s, asks −1.3441 m/s²; jerk 3 m/s³
