@@ -74,8 +74,10 @@ metrics:
     drive_p95_center_offset_max_m: 0.129
     drive_min_gap_m: 5.88
     drive_min_ttc_s: 1.72
-  note: Table 1 layout (angle rad, the rest m) on drv50's 9,844 test frames (50 test roads); drive on
-    evaluation roads 1000-1009, 20 km each, without the blind-spot sensor
+  note: 'Table 1 layout (angle rad, the rest m) on drv50''s 9,844 test frames (50 test roads); drive on
+    evaluation roads 1000-1009, 20 km each, without the blind-spot sensor, with the controller of a44c6c1 (before
+    the brake-release fix bf885aa; under it, re-driven the same day: 0 collisions, 0 s off road, p95 centre
+    offset 0.147 m, smallest gap 5.84 m, time to contact 1.08 s, docs/results.md)'
   command: evaluate --affordance aff_P2S2/best.pt --data drv50 --split test --out eval_aff_P2S2_test;
     OMP_NUM_THREADS=1 drive --perception convnet --checkpoint aff_P2S2/best.pt --km 20 --seeds 1000-1004
     --out ev_aff_P2S2_a/drive.json (and 1005-1009 into ev_aff_P2S2_b, beside it)
