@@ -10,6 +10,7 @@ task, architecture, width, input scale and gating), each a single net.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 from typing import Any
@@ -17,19 +18,13 @@ from typing import Any
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.fileio import write_report
 from kitti_affordance.core.zoo import resolve, sha256_file
-from kitti_affordance.driving.nets import TASKS, AffordanceSpec, spec_dict
+from kitti_affordance.driving.nets import AffordanceSpec, checkpoint_spec, spec_dict
 from kitti_affordance.training.checkpoints import CHECKPOINT_FORMAT, load_checkpoint, save_checkpoint
 
 
-def _member_spec(path: str | Path, ckpt: dict[str, Any]) -> AffordanceSpec:
+def _member_spec(path: Path, ckpt: dict[str, Any]) -> AffordanceSpec:
     """The single-net spec of member ``path``; :class:`BadInput` naming it otherwise."""
-    spec_d = ckpt.get("model_spec") or {}
-    if spec_d.get("task") not in TASKS:
-        raise BadInput(path, "not an affordance or reflex checkpoint")
-    try:
-        spec = AffordanceSpec(**spec_d)
-    except TypeError as err:
-        raise BadInput(path, f"its model_spec is not one this version reads ({err})") from None
+    spec = checkpoint_spec(path, ckpt)
     if spec.members != 1:
         raise BadInput(path, f"is already an average of {spec.members} nets (average single nets)")
     return spec
@@ -47,14 +42,15 @@ def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, A
     t0 = time.time()
     if len(members) < 2:
         raise BadInput(None, f"an average needs at least two checkpoints, got {len(members)}")
-    ckpts = [load_checkpoint(m) for m in members]
-    specs = [_member_spec(m, c) for m, c in zip(members, ckpts, strict=True)]
-    for m, c, s in zip(members[1:], ckpts[1:], specs[1:], strict=True):
+    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
+    ckpts = [load_checkpoint(p) for p in paths]
+    specs = [_member_spec(p, c) for p, c in zip(paths, ckpts, strict=True)]
+    for p, c, s in zip(paths[1:], ckpts[1:], specs[1:], strict=True):
         if s != specs[0] or c.get("kind") != ckpts[0].get("kind"):
-            raise BadInput(m, f"is a net of another spec ({spec_dict(s)}) than {members[0]} ({spec_dict(specs[0])})")
-    spec = spec_dict(AffordanceSpec(**{**spec_dict(specs[0]), "members": len(members)}))
-    listed = [{"checkpoint": str(m), "sha256": sha256_file(resolve(m)), "iteration": c.get("iteration"),
-               "best_val": c.get("best_val")} for m, c in zip(members, ckpts, strict=True)]
+            raise BadInput(p, f"is a net of another spec ({spec_dict(s)}) than {members[0]} ({spec_dict(specs[0])})")
+    spec = spec_dict(dataclasses.replace(specs[0], members=len(members)))
+    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
+               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     save_checkpoint(out_dir / "best.pt", {

@@ -304,17 +304,31 @@ def load_affordance_checkpoint(path: str | Path, device: str = "cpu",
     from kitti_affordance.training.checkpoints import load_checkpoint
 
     ckpt = load_checkpoint(path)
+    spec = checkpoint_spec(path, ckpt)
+    try:
+        net = build_affordance_net(spec)
+        net.load_state_dict(ckpt["model"])
+    except (ValueError, RuntimeError) as err:  # shape/key mismatch
+        raise _misfit(path, err) from None
+    return AffordancePredictor(net, spec, device, mirror_tta), spec.task
+
+
+def checkpoint_spec(path: str | Path, ckpt: dict[str, Any]) -> AffordanceSpec:
+    """The :class:`AffordanceSpec` that checkpoint ``ckpt`` (read from ``path``) stores;
+    :class:`BadInput` naming ``path`` when it is not an affordance / reflex checkpoint or its spec
+    has keys this version does not know."""
     spec_d = ckpt.get("model_spec") or {}
     if spec_d.get("task") not in TASKS:
         raise BadInput(path, "not an affordance or reflex checkpoint")
     try:
-        spec = AffordanceSpec(**spec_d)
-        net = build_affordance_net(spec)
-        net.load_state_dict(ckpt["model"])
-    except (TypeError, ValueError, RuntimeError) as err:  # unknown spec keys, shape/key mismatch
-        raise BadInput(path, f"weights do not fit the net its model_spec describes (a different model "
-                             f"or config): {str(err)[:300]}") from None
-    return AffordancePredictor(net, spec, device, mirror_tta), spec.task
+        return AffordanceSpec(**spec_d)
+    except TypeError as err:  # unknown spec keys
+        raise _misfit(path, err) from None
+
+
+def _misfit(path: str | Path, err: Exception) -> BadInput:
+    return BadInput(path, f"weights do not fit the net its model_spec describes (a different model "
+                          f"or config): {str(err)[:300]}")
 
 
 def spec_dict(spec: AffordanceSpec) -> dict[str, Any]:
