@@ -68,5 +68,6 @@ def main() -> None:
         print(f"render + small gated net (width {width}, input_scale 0.5, members {k}), mirror_tta {tta}: "
               f"{r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
+
 if __name__ == "__main__":
     main()

@@ -134,9 +134,9 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         kept = export_weights(src, dst)
         run = {"kind": kept["kind"], "iterations": report.get("iterations_to", kept.get("iteration")),
                "best_iteration": kept.get("iteration"), "best_val": kept.get("best_val")}
-        if "members" in report:  # zoo average: no run of its own; each member's shipped iteration and val
+        if "members" in report:  # zoo average: no run (nor minutes) of its own; each member's iteration and val
             run.update(best_iteration=[m["iteration"] for m in report["members"]],
-                       best_val=[m["best_val"] for m in report["members"]])
+                       best_val=[m["best_val"] for m in report["members"]], minutes=None)
     else:
         from kitti_affordance.ranging.baselines.dpm.model import DPMModel
 
@@ -147,7 +147,7 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         rounds = (f"{st.get('root_mining_rounds')} root-mining + {st.get('latent_rounds')} latent rounds on "
                   f"{report.get('train_frames')} train frames") if st else None
         run = {"kind": "dpm", "iterations": rounds, "best_iteration": None, "best_val": None}
-    minutes = round(float(report["seconds"]) / 60.0, 1) if "seconds" in report and "members" not in report else None
+    minutes = run.get("minutes", round(float(report["seconds"]) / 60.0, 1) if "seconds" in report else None)
     card = {"name": name, "file": dst.name, "kind": run["kind"], "description": given.get("description", ""),
             "data": given.get("data", {}),
             "training": _training_facts(given.get("training", {}), run, minutes, report.get("stopped")),
