@@ -33,7 +33,7 @@ data:
 training:
   command: OMP_NUM_THREADS=1 train configs/affordance_width1_continue.yaml --data drv200 --work-dir aff_P2
     (31.5 min, beside the fifteenth step's other arm); OMP_NUM_THREADS=1 train configs/affordance_width1_focus4_seed2.yaml
-    --data drv200 --work-dir aff_S2 (26.0 min, beside its seed-1 sibling); zoo average --out aff_P2S2
+    --data drv200 --work-dir aff_S2 (26.0 min, beside its seed-1 sibling and, for 7.6 min, a scoring job); zoo average --out aff_P2S2
     aff_P2/best.pt aff_S2/best.pt
   config: configs/affordance_width1_continue.yaml (member 0), configs/affordance_width1_focus4_seed2.yaml
     (member 1)

@@ -49,8 +49,11 @@ def test_the_average_reads_as_the_mean_of_its_members_raw_outputs(tmp_path: Path
     mean = (raw[0] + raw[1] + raw[2]) / 3.0
     assert not np.allclose(raw[0], raw[1], atol=1e-3)  # the members really differ
     np.testing.assert_allclose(got, mean, atol=1e-5)
-    # decoded once, from the averaged regressions and logits (not member by member)
+    # decoded once, from the averaged regressions and logits (not member by member: the members'
+    # decoded readings averaged differ here, where they disagree on a state, by metres)
     np.testing.assert_allclose(avg.predict(_frames()), decode_gated(mean), atol=1e-4)
+    each = np.mean([decode_gated(r) for r in raw], axis=0)
+    assert np.abs(each - decode_gated(mean)).max() > 1.0
 
 
 def test_zoo_average_then_zoo_add_ships_it_as_one_net(tmp_path: Path, capsys) -> None:
