@@ -103,7 +103,8 @@ def _offset_view(world: World, ctrl: Controller, renderer: Renderer, jitter: Jit
 SPLITS = ("train", "val", "test")
 
 
-def _check_cycle(cfg: CollectConfig) -> None:
+def _check_splits(cfg: CollectConfig) -> None:
+    """:class:`BadInput` for a split cycle with unknown names, or a val hold-out with no room left."""
     bad = [s for s in cfg.split_cycle if s not in SPLITS]
     if not cfg.split_cycle or bad:
         raise BadInput(None, f"split_cycle must be a non-empty list of train / val / test, got {list(cfg.split_cycle)}")
@@ -343,7 +344,7 @@ def collect_driving(out: str | Path, frames: int, seed: int, config: CollectConf
         raise BadInput(None, f"--frames must be ≥ 1, got {frames}")
     if workers < 1:
         raise BadInput(None, f"--workers must be ≥ 1, got {workers}")
-    _check_cycle(cfg)
+    _check_splits(cfg)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = []
