@@ -21,6 +21,7 @@ from kitti_affordance.core.zoo import is_zoo_name
 from kitti_affordance.driving.appearance import jitter_appearance
 from kitti_affordance.driving.gates import GatedLoss, decode_gated
 from kitti_affordance.driving.nets import AffordanceSpec, DrivingSamples, build_affordance_net, spec_dict, unit_to_steer
+from kitti_affordance.driving.sampling import boundary_weights
 from kitti_affordance.driving.widen import widen_state
 from kitti_affordance.eval.table1 import paper_ratio
 from kitti_affordance.training.checkpoints import check_resumable, load_checkpoint
@@ -71,6 +72,8 @@ class AffordanceTrainConfig:
     channel_shuffle: float = fraction(0.0)  # train: probability of a random RGB permutation per frame
     init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
     widen: bool = False  # init_from is a narrower small net: its channels copied up to this width, its function kept (driving/widen.py)
+    boundary_weight: float = at_least(1.0, 0)  # affordance: frames near a state step (driving/sampling.py) drawn this many times as often
+    boundary_band_m: float = positive(0.15)  # ... within this distance (m) of the 0.6 / 1.2 m steps
 
 
 LOSSES = {"euclidean": euclidean_loss, "l1": l1_loss}
@@ -152,6 +155,8 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
         raise BadInput(config_path, "gated applies to kind affordance only")
     if cfg.focus and cfg.focus_weight != 1.0 and not cfg.gated:
         raise BadInput(config_path, "focus applies to gated nets only (gated: true)")
+    if cfg.boundary_weight != 1.0 and cfg.kind != "affordance":
+        raise BadInput(config_path, "boundary_weight applies to kind affordance only")
     if cfg.widen and not cfg.init_from:
         raise BadInput(config_path, "widen needs init_from (the narrower net to widen)")
     train_ds = DrivingSamples(data_root, cfg.kind, cfg.train_split, mirror=cfg.mirror, gated=cfg.gated)
@@ -172,4 +177,15 @@ def train_affordance(config_path: str | Path, data_root: str | Path, work_dir: s
     return fit(cfg, net, train_ds, val_ds if len(val_ds) else None, _loss(cfg), work_dir,
                resume=resume, val_metric=_metric(cfg), model_spec=spec_dict(spec),
                meta={"task": cfg.kind, "data": str(Path(data_root).resolve())}, config_path=config_path,
-               augment=_augment(cfg))
+               augment=_augment(cfg), sample_weights=_sample_weights(cfg, train_ds))
+
+
+def _sample_weights(cfg: AffordanceTrainConfig, train_ds: DrivingSamples) -> np.ndarray | None:
+    """Each training item's draw weight (a mirrored item weighs as its frame: the nearest marking's
+    distance is the same in the flipped image), or None at ``boundary_weight`` 1."""
+    if cfg.boundary_weight == 1.0:
+        return None
+    w = boundary_weights(train_ds.physical, cfg.boundary_weight, cfg.boundary_band_m)
+    log.info("boundary_weight %.1f: %.1f %% of the training frames lie within %.2f m of a state step",
+             cfg.boundary_weight, 100 * np.mean(w != 1.0), cfg.boundary_band_m)
+    return np.tile(w, len(train_ds) // len(w))

@@ -81,23 +81,40 @@ def lr_at(cfg: Any, iteration: int) -> float:
     return lr
 
 
+def _probabilities(weights: np.ndarray, n: int) -> np.ndarray:
+    """Sampling weights (``n``,) → probabilities; refuses a wrong length, a negative or non-finite
+    weight, or an all-zero vector."""
+    w = np.asarray(weights, dtype=np.float64)
+    if w.shape != (n,):
+        raise ValueError(f"sample weights: {w.shape[0] if w.ndim == 1 else w.shape} for {n} samples")
+    if not np.all(np.isfinite(w)) or np.any(w < 0) or w.sum() <= 0:
+        raise ValueError("sample weights must be finite, non-negative and not all zero")
+    return w / w.sum()
+
+
 class IterationBatches(Sampler[list[int]]):
     """Endless mini-batches of sample indices from iteration ``start`` on.
 
     Epoch ``e`` is the permutation drawn with seed ``seed + e``; rank ``r`` of ``world`` takes
     every ``world``-th index of it, in batches of ``batch`` (the incomplete tail is dropped).
-    The batch of iteration ``i`` depends only on ``(seed, i, rank, world, n)``.
+    With ``weights`` (``n`` non-negative floats) an epoch is instead ``n`` indices drawn with
+    replacement, index ``j`` with probability ``weights[j] / Σ weights``, from the same seed.
+    The batch of iteration ``i`` depends only on ``(seed, i, rank, world, n, weights)``.
     """
 
-    def __init__(self, n: int, batch: int, seed: int, start: int = 0, rank: int = 0, world: int = 1) -> None:
+    def __init__(self, n: int, batch: int, seed: int, start: int = 0, rank: int = 0, world: int = 1,
+                 weights: np.ndarray | None = None) -> None:
         if n <= 0:
             raise ValueError("empty dataset")
         self.n, self.batch, self.seed, self.start, self.rank, self.world = n, batch, seed, start, rank, world
+        self.p = None if weights is None else _probabilities(weights, n)
         shard = len(range(rank, n, world))
         self.per_epoch = max(1, shard // batch)
 
     def _epoch(self, e: int) -> np.ndarray:
-        perm = np.random.default_rng(self.seed + e).permutation(self.n)[self.rank::self.world]
+        rng = np.random.default_rng(self.seed + e)
+        drawn = rng.permutation(self.n) if self.p is None else rng.choice(self.n, size=self.n, p=self.p)
+        perm = drawn[self.rank::self.world]
         if len(perm) < self.batch:  # tiny sets: repeat the shard to fill one batch
             perm = np.resize(perm, self.batch)
         return perm
@@ -227,6 +244,7 @@ class _Run:
     per_rank: int = 1
     tb: Any = None  # rank 0's TensorBoard SummaryWriter while training
     ema: AveragedModel | None = None  # the weights' moving average (cfg.ema_decay > 0)
+    sample_weights: np.ndarray | None = None  # per training sample: drawn in proportion (IterationBatches)
 
     @property
     def scored(self) -> nn.Module:
@@ -333,7 +351,8 @@ def _train_loader(run: _Run, train_ds: Dataset) -> DataLoader:
     """Endless loader of this rank's batches from iteration ``run.start`` on (see :class:`IterationBatches`)."""
     cfg, d = run.cfg, run.d
     run.per_rank = max(1, cfg.batch_size // d.world)
-    sampler = IterationBatches(len(train_ds), run.per_rank, cfg.seed, start=run.start, rank=d.rank, world=d.world)
+    sampler = IterationBatches(len(train_ds), run.per_rank, cfg.seed, start=run.start, rank=d.rank, world=d.world,
+                               weights=run.sample_weights)
     # the loader's own generator keeps worker seeding off the global RNG (exact --resume)
     return DataLoader(train_ds, batch_sampler=sampler, num_workers=cfg.workers,
                       generator=torch.Generator().manual_seed(cfg.seed + 1000 * d.rank + run.start),
@@ -481,15 +500,17 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
         resume: bool = False, val_metric: Callable[[torch.Tensor, torch.Tensor], float] = mean_abs_error,
         model_spec: dict[str, Any] | None = None, meta: dict[str, Any] | None = None,
         config_path: str | Path | None = None, progress: bool = True,
-        augment: Callable[[torch.Tensor, torch.Generator], torch.Tensor] | None = None) -> dict[str, Any]:
+        augment: Callable[[torch.Tensor, torch.Generator], torch.Tensor] | None = None,
+        sample_weights: np.ndarray | None = None) -> dict[str, Any]:
     """Train ``model`` on ``train_ds`` (items ``(input, target)``) for ``cfg.iterations``.
 
     ``val_metric(outputs, targets)`` scores the whole ``val_ds`` (lower is better) and picks
     ``best.pt``; ``model_spec`` and ``meta`` (plain dicts) are stored in the checkpoints so the
     net can be rebuilt. ``augment(inputs, generator)``, when given, transforms each training batch
     before the step, drawing from a generator seeded by ``(seed, iteration, rank)`` only (so
-    ``--resume`` stays exact and the global RNG, dropout's, is untouched). Returns the summary
-    also written to ``report.json``.
+    ``--resume`` stays exact and the global RNG, dropout's, is untouched). ``sample_weights``
+    (one per training sample), when given, draws each epoch's samples in proportion to them, with
+    replacement (:class:`IterationBatches`). Returns the summary also written to ``report.json``.
     """
     t_start = time.time()
     work = Path(work_dir)
@@ -500,7 +521,7 @@ def fit(cfg: Any, model: nn.Module, train_ds: Dataset, val_ds: Dataset | None,
     use_amp = bool(cfg.amp) and device.type == "cuda"
     run = _Run(cfg, model, model, _make_optimizer(cfg, model, config_path),
                torch.amp.GradScaler("cuda", enabled=use_amp), d, device, use_amp, work, config_path,
-               dict(model_spec or {}), dict(meta or {}), ema=_make_ema(cfg, model))
+               dict(model_spec or {}), dict(meta or {}), ema=_make_ema(cfg, model), sample_weights=sample_weights)
     _resume_state(run, resume)
     if d.world > 1:
         run.net = nn.parallel.DistributedDataParallel(model, device_ids=[device.index] if device.type == "cuda" else None)
