@@ -76,3 +76,32 @@ def test_widen_without_init_from_is_refused_naming_the_config(collected, tmp_pat
     cfg.write_text(yaml.safe_dump({"kind": "affordance", "gated": True, "iterations": 1, "widen": True}))
     assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
     assert f"{cfg}: widen needs init_from" in capsys.readouterr().err
+
+
+def test_boundary_weight_changes_the_draws_and_weight_one_is_neutral(train_small, collected):
+    """From the same start, two iterations with the frames near a state step drawn 3× as often
+    (a band of 0.32 m, which 4 of the tiny set's 10 training frames lie in) end on other weights than the
+    same weighted draw with a band no frame lies in (every weight 1); at ``boundary_weight`` 1 on
+    the very weights of the plain run (the permutation draw is kept)."""
+    from kitti_affordance.driving.nets import DrivingSamples
+    from kitti_affordance.driving.sampling import boundary_weights
+
+    physical = DrivingSamples(collected, "affordance", "train").physical
+    assert 0 < (boundary_weights(physical, 3.0, 0.32) == 3.0).sum() < len(physical)
+    assert (boundary_weights(physical, 3.0, 1e-6) == 1.0).all()
+    train_small("z", "z", iterations=1)
+    plain = train_small("p", "p", iterations=2, init_from="z/last.pt")
+    neutral = train_small("n", "n", iterations=2, init_from="z/last.pt", boundary_weight=1.0)
+    uniform = train_small("u", "u", iterations=2, init_from="z/last.pt", boundary_weight=3.0, boundary_band_m=1e-6)
+    weighted = train_small("b", "b", iterations=2, init_from="z/last.pt", boundary_weight=3.0, boundary_band_m=0.32)
+    assert all(torch.equal(plain[k], neutral[k]) for k in plain)
+    assert any(not torch.equal(uniform[k], weighted[k]) for k in plain if plain[k].is_floating_point())
+
+
+def test_boundary_weight_of_the_reflex_net_is_refused_naming_the_config(collected, tmp_path, capsys):
+    cfg = tmp_path / "reflex.yaml"
+    cfg.write_text(yaml.safe_dump({"kind": "reflex", "model": "small", "width": 0.25, "iterations": 1,
+                                   "boundary_weight": 2.0}))
+    assert train_main([str(cfg), "--data", str(collected), "--work-dir", str(tmp_path / "run")]) != 0
+    err = capsys.readouterr().err
+    assert str(cfg) in err and "boundary_weight applies to kind affordance only" in err

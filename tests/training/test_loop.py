@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import torch
@@ -131,6 +132,25 @@ def test_lr_schedule_and_batches_by_hand():
     r0 = next(iter(IterationBatches(10, 2, seed=5, rank=0, world=2)))
     r1 = next(iter(IterationBatches(10, 2, seed=5, rank=1, world=2)))
     assert not set(r0) & set(r1)
+
+
+def test_weighted_batches_draw_in_proportion_and_resume_exactly():
+    # 10 samples: sample 0 weighs 3, sample 9 nothing, the rest 1 -> shares 3/11 and 1/11;
+    # 2,000 epochs of two batches of 5: 20,000 draws (binomial SD of the share 0.003)
+    w = np.array([3.0] + [1.0] * 8 + [0.0])
+    it = iter(IterationBatches(10, 5, seed=7, weights=w))
+    drawn = np.array([next(it) for _ in range(4000)]).ravel()
+    share = np.bincount(drawn, minlength=10) / drawn.size
+    assert share[0] == pytest.approx(3 / 11, abs=0.012) and share[9] == 0
+    assert share[1:9] == pytest.approx(np.full(8, 1 / 11), abs=0.01)
+    assert next(iter(IterationBatches(10, 5, seed=7, start=3, weights=w))) == drawn[15:20].tolist()
+
+
+@pytest.mark.parametrize("w, why", [(np.ones(9), "9 for 10"), (np.r_[np.ones(9), -1.0], "non-negative"),
+                                    (np.zeros(10), "not all zero"), (np.r_[np.ones(9), np.nan], "finite")])
+def test_bad_sample_weights_are_refused(w, why):
+    with pytest.raises(ValueError, match=why):
+        IterationBatches(10, 5, seed=7, weights=w)
 
 
 def test_torchrun_two_gloo_ranks_end_with_equal_weights(tmp_path, prepared):
