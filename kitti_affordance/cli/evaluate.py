@@ -82,9 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--affordance", type=Path, metavar="CHECKPOINT",
                    help="affordance ConvNet checkpoint: its Table 1 row (per-indicator MAE) on the --split "
                         "of --data (a collect_driving folder)")
-    g.add_argument("--mirror-tta", action="store_true",
+    g.add_argument("--mirror-tta", action=argparse.BooleanOptionalAction, default=None,
                    help="--affordance: also read each frame flipped left-right and average the outputs "
-                        "mirrored back with its own (beyond the paper; docs/driving.md)")
+                        "mirrored back with its own (beyond the paper; docs/driving.md); default: as the "
+                        "checkpoint was shipped (its spec's mirror_tta)")
     g = ap.add_argument_group("KITTI 2D average precision of a results folder (the official rules)")
     g.add_argument("--ap", action="store_true", help="AP of --results against --labels, Easy/Moderate/Hard")
     g.add_argument("--labels", type=Path, help="folder of KITTI label files (or a KITTI folder with label_2/)")

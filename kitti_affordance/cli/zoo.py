@@ -47,6 +47,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="the run's work dir (best.pt or model.npz, report.json)")
     add.add_argument("--card", type=Path, required=True, help="YAML: description, data, training, metrics")
     add.add_argument("--zoo-dir", type=Path, default=None, help="zoo folder (default: the package's)")
+    add.add_argument("--mirror-tta", action="store_true",
+                     help="affordance / reflex: ship it read with mirror TTA by default (its spec's mirror_tta; "
+                          "readers may still turn it off)")
     avg = sub.add_parser("average", help="(maintainers) the output average of affordance nets as one checkpoint")
     avg.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
     avg.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
@@ -111,9 +114,11 @@ def _training_facts(given: dict[str, Any], run: dict[str, Any], minutes: float |
     return {**given, **{k: v if v is not None else given.get(k) for k, v in facts.items()}}
 
 
-def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = None) -> dict[str, Any]:
+def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = None,
+               mirror_tta: bool = False) -> dict[str, Any]:
     """Ship the run in ``source`` as ``zoo:<name>``: writes ``<zoo>/<name>.pt|.npz`` and the card
-    ``<zoo>/<name>.yaml``; returns the card. Its ``training.iterations`` is how far the run went
+    ``<zoo>/<name>.yaml``; returns the card. ``mirror_tta``: the net's spec (and card) say it is read
+    with mirror TTA unless a reader says otherwise. Its ``training.iterations`` is how far the run went
     (report.json's ``iterations_to``), ``best_iteration`` the iteration of the shipped best.pt (of an
     output average, ``zoo average``: each member's, and ``best_val`` each member's; no minutes)."""
     import yaml
@@ -131,12 +136,14 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
         from kitti_affordance.training.checkpoints import export_weights
 
         dst = zoo / f"{name}.pt"
-        kept = export_weights(src, dst)
+        kept = export_weights(src, dst, {"mirror_tta": True} if mirror_tta else None)
         run = {"kind": kept["kind"], "iterations": report.get("iterations_to", kept.get("iteration")),
                "best_iteration": kept.get("iteration"), "best_val": kept.get("best_val")}
         if "members" in report:  # zoo average: no run (nor minutes) of its own; each member's iteration and val
             run.update(best_iteration=[m["iteration"] for m in report["members"]],
                        best_val=[m["best_val"] for m in report["members"]], minutes=None)
+    elif mirror_tta:
+        raise BadInput(src, "--mirror-tta applies to affordance / reflex checkpoints only")
     else:
         from kitti_affordance.ranging.baselines.dpm.model import DPMModel
 
@@ -152,6 +159,7 @@ def add_to_zoo(name: str, source: Path, card_path: Path, zoo_dir: Path | None = 
             "data": given.get("data", {}),
             "training": _training_facts(given.get("training", {}), run, minutes, report.get("stopped")),
             "metrics": given.get("metrics", {}), "code": given.get("code", ""),
+            **({"mirror_tta": True} if mirror_tta else {}),
             "size_bytes": dst.stat().st_size, "sha256": sha256_file(dst)}
     write_text(zoo / f"{name}.yaml", yaml.safe_dump(card, sort_keys=False, allow_unicode=True, width=100))
     return card
@@ -178,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
             rep = average_checkpoints(args.members, args.out)
             print(f"{args.out / 'best.pt'}: the output average of {len(rep['members'])} {rep['kind']} nets")
         else:
-            card = add_to_zoo(args.name, args.source, args.card, args.zoo_dir)
+            card = add_to_zoo(args.name, args.source, args.card, args.zoo_dir, mirror_tta=args.mirror_tta)
             print(f"zoo:{card['name']}: {card['file']} ({card['size_bytes'] / 1e6:.2f} MB, sha256 {card['sha256'][:12]}…)")
         return 0
 

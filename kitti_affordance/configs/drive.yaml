@@ -14,7 +14,7 @@ video_every: 1
 video_from_s: 0.0          # video only from this simulated second ...
 video_to_s: 0.0            # ... to this one (0: to the end): a clip of one moment
 angle_smoothing: 0.0         # convnet: EMA weight of the previous `angle` estimate (0: none; docs/driving.md)
-mirror_tta: false            # beyond the paper: the net also reads each frame flipped, outputs mirrored back and averaged (docs/driving.md)
+mirror_tta: null             # beyond the paper: the net also reads each frame flipped, outputs mirrored back and averaged (docs/driving.md); null: as the net was shipped (its checkpoint says), true / false: always / never
 blind_spot: false            # beyond the paper: a blind-spot sensor vetoes lane changes into an occupied side
 blind_spot_behind_m: 10.0    # its zone along the road: from this far behind the host's rear ...
 blind_spot_ahead_m: 2.0      # ... to this far ahead of its front (m)

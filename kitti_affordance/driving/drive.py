@@ -55,7 +55,7 @@ class DriveConfig:
     video_from_s: float = at_least(0.0, 0)  # video: only the control steps at simulated t >= this (s)
     video_to_s: float = at_least(0.0, 0)  # ... and t <= this (s; 0: to the end): a clip of one moment
     angle_smoothing: float = ranged(0.0, 0, 1, hi_open=True)  # convnet: weight of the previous estimate in an EMA of `angle` (0: none)
-    mirror_tta: bool = False  # beyond the paper: convnet / reflex also read the frame flipped, outputs averaged (driving/nets.py)
+    mirror_tta: bool | None = None  # beyond the paper: convnet / reflex also read the frame flipped, outputs averaged (driving/nets.py); None: as the checkpoint's spec says
     blind_spot: bool = False  # beyond the paper: the controller also reads a blind-spot sensor (docs/driving.md)
     blind_spot_behind_m: float = at_least(10.0, 0)  # its zone: from this far behind the host's rear ...
     blind_spot_ahead_m: float = at_least(2.0, 0)  # ... to this far ahead of its front (m)

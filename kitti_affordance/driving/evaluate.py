@@ -52,9 +52,9 @@ def predict_indicators(predictor: Any, images: np.ndarray, rows: np.ndarray, bat
 
 def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Path | None = None,
                         split: str = "test", batch_size: int = 64, device: str | None = None,
-                        method: str = "ConvNet", progress: bool = True, mirror_tta: bool = False) -> dict[str, Any]:
+                        method: str = "ConvNet", progress: bool = True, mirror_tta: bool | None = None) -> dict[str, Any]:
     """Table 1 row of ``checkpoint`` (averaged with its mirrored reading when ``mirror_tta``:
-    :class:`~kitti_affordance.driving.nets.AffordancePredictor`) on split ``split`` of ``data``; prints header + row and where
+    :class:`~kitti_affordance.driving.nets.AffordancePredictor`; None: as the checkpoint's spec says) on split ``split`` of ``data``; prints header + row and where
     the error is (:func:`~kitti_affordance.eval.table1.error_breakdown`), writes ``table1.json``,
     ``error_breakdown.json`` (with :func:`~kitti_affordance.eval.table1.on_marking_state` under
     ``on_marking_state``), ``predictions.csv`` and ``report.json`` into ``out`` when given.
@@ -76,7 +76,8 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
     mae, breakdown = table_mae(pred, truth), error_breakdown(pred, truth)
     lines = [format_header(NAMES), format_row(method, mae)]
     result = {"method": method, "split": split, "n_samples": int(len(rows)), "mae": mae, "breakdown": breakdown,
-              "table": lines, "checkpoint": str(checkpoint), "data": str(data), "mirror_tta": mirror_tta}
+              "table": lines, "checkpoint": str(checkpoint), "data": str(data),
+              "mirror_tta": predictor.mirror_tta}
     if out is not None:
         out = Path(out)
         write_json(out / "table1.json", {k: v for k, v in result.items() if k != "breakdown"})
@@ -91,7 +92,7 @@ def evaluate_affordance(checkpoint: str | Path, data: str | Path, out: str | Pat
                            "outputs": [str(out / n) for n in ("table1.json", "error_breakdown.json", "predictions.csv")],
                            "did": f"estimated the 13 indicators on {len(rows)} {split} samples; "
                                   f"MAE over active true values (dist_*: true gap in [2, 50] m)"
-                                  + ("; each frame also read flipped, outputs averaged (mirror_tta)" if mirror_tta else ""),
+                                  + ("; each frame also read flipped, outputs averaged (mirror_tta)" if predictor.mirror_tta else ""),
                            "skipped": [], "seconds": round(time.time() - t0, 2)})
     for line in lines + ["", f"where the error is ({split}; missed: active truth read as inactive, "
                                  f"close_bias: true gap <= {CLOSE_GAP_M:g} m)"] + format_breakdown(breakdown):

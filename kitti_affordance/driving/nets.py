@@ -61,6 +61,7 @@ class AffordanceSpec:
     input_scale: float = 1.0  # the 280×210 image is resized by this inside the net (small only)
     gated: bool = False  # affordance: activity and car-present logits beside the 13 (driving/gates.py)
     members: int = 1  # > 1: the output average of that many nets of this spec (OutputAverage, beyond the paper)
+    mirror_tta: bool = False  # the reading it ships with: each frame also read flipped (AffordancePredictor); readers may override
 
     @property
     def out_dim(self) -> int:
@@ -298,9 +299,10 @@ class AffordancePredictor:
 
 
 def load_affordance_checkpoint(path: str | Path, device: str = "cpu",
-                               mirror_tta: bool = False) -> tuple[AffordancePredictor, str]:
+                               mirror_tta: bool | None = None) -> tuple[AffordancePredictor, str]:
     """(predictor, task) from a checkpoint written by ``train`` with kind affordance/reflex
-    (``mirror_tta``: see :class:`AffordancePredictor`)."""
+    (``mirror_tta``: see :class:`AffordancePredictor`; None reads the net as its spec's
+    ``mirror_tta`` says, the reading it was shipped with)."""
     from kitti_affordance.training.checkpoints import load_checkpoint
 
     ckpt = load_checkpoint(path)
@@ -310,7 +312,7 @@ def load_affordance_checkpoint(path: str | Path, device: str = "cpu",
         net.load_state_dict(ckpt["model"])
     except (ValueError, RuntimeError) as err:  # shape/key mismatch
         raise _misfit(path, err) from None
-    return AffordancePredictor(net, spec, device, mirror_tta), spec.task
+    return AffordancePredictor(net, spec, device, spec.mirror_tta if mirror_tta is None else mirror_tta), spec.task
 
 
 def checkpoint_spec(path: str | Path, ckpt: dict[str, Any]) -> AffordanceSpec:

@@ -100,10 +100,15 @@ WEIGHT_KEYS = ("format", "kind", "iteration", "model", "config", "model_spec", "
                "world_size")
 
 
-def export_weights(src: str | Path, dst: Path) -> dict[str, Any]:
+def export_weights(src: str | Path, dst: Path, spec_updates: dict[str, Any] | None = None) -> dict[str, Any]:
     """Write ``src``'s checkpoint to ``dst`` without the optimiser, scaler and RNG state (about a
-    third of the size, still readable by :func:`load_checkpoint`); returns what was kept."""
+    third of the size, still readable by :func:`load_checkpoint`), its ``model_spec`` updated by
+    ``spec_updates`` (e.g. ``{"mirror_tta": True}``: the reading it ships with); returns what was kept."""
     ckpt = load_checkpoint(src)
     kept = {k: ckpt[k] for k in WEIGHT_KEYS if k in ckpt}
+    if spec_updates:
+        if not isinstance(kept.get("model_spec"), dict) or "task" not in kept["model_spec"]:
+            raise BadInput(src, f"has no affordance / reflex model_spec to set {', '.join(spec_updates)} in")
+        kept["model_spec"] = {**kept["model_spec"], **spec_updates}
     save_checkpoint(dst, kept)
     return kept

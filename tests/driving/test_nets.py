@@ -97,3 +97,58 @@ def test_mirror_tta_of_the_reflex_net_negates_the_flipped_steering():
     frame[:, :, :140] = 200
     assert abs(AffordancePredictor(net, spec).predict(frame)[0, 0] - 0.1) < 1e-6
     assert abs(AffordancePredictor(net, spec, mirror_tta=True).predict(frame)[0, 0] - 0.07) < 1e-6
+
+
+def test_a_net_shipped_read_with_mirror_tta_is_read_so_unless_a_reader_says_otherwise(tmp_path):
+    """``zoo add --mirror-tta`` writes ``mirror_tta: true`` into the shipped spec (and card); loading
+    it then reads each frame flipped too, as an explicit ``mirror_tta=True`` predictor does, while
+    ``mirror_tta=False`` reads it plain and a checkpoint without the key (every earlier one) stays plain."""
+    import json
+
+    import yaml
+
+    from kitti_affordance.cli.zoo import main as zoo_main
+    from kitti_affordance.driving.nets import AffordancePredictor
+    from kitti_affordance.training.checkpoints import load_checkpoint
+
+    spec = AffordanceSpec(task="affordance", model="small", width=0.25, input_scale=0.25, gated=True)
+    torch.manual_seed(3)
+    net = build_affordance_net(spec).eval()
+    run = tmp_path / "W"
+    run.mkdir()
+    plain_spec = {k: v for k, v in spec_dict(spec).items() if k != "mirror_tta"}  # as written before the key
+    save_checkpoint(run / "best.pt", {"format": CHECKPOINT_FORMAT, "kind": "affordance", "iteration": 5,
+                                      "model": net.state_dict(), "model_spec": plain_spec, "best_val": 0.7})
+    (run / "report.json").write_text(json.dumps({"iterations_to": 5, "seconds": 60.0}))
+    card = tmp_path / "card.yaml"
+    card.write_text(yaml.safe_dump({"data": {"command": "tiny"}, "training": {"command": "train"},
+                                    "metrics": {"split": "val", "command": "evaluate", "values": {"ratio": 1.0}}}))
+    assert zoo_main(["add", "t", "--from", str(run), "--card", str(card), "--zoo-dir", str(tmp_path / "zoo"),
+                     "--mirror-tta"]) == 0
+    shipped = tmp_path / "zoo" / "t.pt"
+    assert load_checkpoint(shipped)["model_spec"]["mirror_tta"] is True
+    assert yaml.safe_load((tmp_path / "zoo" / "t.yaml").read_text())["mirror_tta"] is True
+    frames = np.random.default_rng(5).integers(0, 256, (3, 210, 280, 3), dtype=np.uint8)
+    as_shipped, _ = load_affordance_checkpoint(shipped)
+    told_plain, _ = load_affordance_checkpoint(shipped, mirror_tta=False)
+    old, _ = load_affordance_checkpoint(run / "best.pt")
+    tta = AffordancePredictor(net, spec, mirror_tta=True).predict(frames)
+    plain = AffordancePredictor(net, spec).predict(frames)
+    assert (as_shipped.mirror_tta, told_plain.mirror_tta, old.mirror_tta) == (True, False, False)
+    np.testing.assert_allclose(as_shipped.predict(frames), tta, atol=1e-9)
+    np.testing.assert_allclose(told_plain.predict(frames), plain, atol=1e-9)
+    np.testing.assert_allclose(old.predict(frames), plain, atol=1e-9)
+    assert np.abs(tta - plain).max() > 1e-3  # the two readings differ, so the asserts above discriminate
+
+
+def test_the_drive_configs_and_evaluate_leave_the_reading_to_the_net_unless_told():
+    from kitti_affordance.cli.evaluate import build_parser
+    from kitti_affordance.core.config import load_config
+    from kitti_affordance.core.resources import configs_dir
+    from kitti_affordance.driving.drive import DriveConfig
+
+    assert load_config(configs_dir() / "drive.yaml", DriveConfig).mirror_tta is None
+    assert load_config(configs_dir() / "drive_mirror_tta.yaml", DriveConfig).mirror_tta is True
+    base = ["--affordance", "x.pt", "--data", "d"]
+    assert [build_parser().parse_args(base + extra).mirror_tta for extra in ([], ["--mirror-tta"], ["--no-mirror-tta"])] \
+        == [None, True, False]
