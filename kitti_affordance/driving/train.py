@@ -72,7 +72,7 @@ class AffordanceTrainConfig:
     channel_shuffle: float = fraction(0.0)  # train: probability of a random RGB permutation per frame
     init_from: str = ""  # a checkpoint (zoo:NAME, or a path relative to this config's folder) whose weights start the run
     widen: bool = False  # init_from is a narrower small net: its channels copied up to this width, its function kept (driving/widen.py)
-    boundary_weight: float = at_least(1.0, 0)  # affordance: frames near a state step (driving/sampling.py) drawn this many times as often
+    boundary_weight: float = positive(1.0)  # affordance: frames near a state step (driving/sampling.py) drawn this many times as often
     boundary_band_m: float = positive(0.15)  # ... within this distance (m) of the 0.6 / 1.2 m steps
 
 
