@@ -16,23 +16,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from kitti_affordance.core.indicators import IN_LANE_MIN, INDEX, ON_MARKING_MAX, active_mask
-
-
-def nearest_marking_m(physical: np.ndarray) -> np.ndarray:
-    """N×13 true indicators (m, rad) → (N,) distance (m) from the host centre to its nearest
-    marking: ``|toMarking_M|`` where the on-marking system is active, else
-    ``min(−toMarking_ML, toMarking_MR)`` where the in-lane one is, else NaN (off the road)."""
-    v = np.asarray(physical, dtype=np.float64)
-    act = active_mask(v)
-    in_lane = np.minimum(-v[:, INDEX["toMarking_ML"]], v[:, INDEX["toMarking_MR"]])
-    return np.where(act[:, INDEX["toMarking_M"]], np.abs(v[:, INDEX["toMarking_M"]]),
-                    np.where(act[:, INDEX["toMarking_ML"]], in_lane, np.nan))
+from kitti_affordance.core.indicators import IN_LANE_MIN, ON_MARKING_MAX
+from kitti_affordance.eval.table1 import nearest_marking_m
 
 
 def boundary_weights(physical: np.ndarray, weight: float, band_m: float) -> np.ndarray:
     """N×13 true indicators → (N,) sampling weights: ``weight`` where the nearest marking is within
-    ``band_m`` (m) of 0.6 or 1.2 m (:func:`nearest_marking_m`), 1 elsewhere (off-road frames too)."""
+    ``band_m`` (m) of 0.6 or 1.2 m (:func:`kitti_affordance.eval.table1.nearest_marking_m`), 1 elsewhere."""
     m = nearest_marking_m(physical)
     near = (np.abs(m - IN_LANE_MIN) <= band_m) | (np.abs(m - ON_MARKING_MAX) <= band_m)
     return np.where(near, float(weight), 1.0)

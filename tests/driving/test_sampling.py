@@ -1,5 +1,5 @@
-"""Frames near the state steps (driving/sampling.py): the nearest marking's distance and the draw
-weights, worked by hand on indicators the simulator's ground truth computes for known positions."""
+"""Frames near the state steps (driving/sampling.py): the nearest marking's distance it reads
+(eval.table1.nearest_marking_m) and the draw weights, worked by hand on indicators the simulator's ground truth computes for known positions."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from kitti_affordance.core.indicators import mirror
-from kitti_affordance.driving.sampling import boundary_weights, nearest_marking_m
+from kitti_affordance.driving.sampling import boundary_weights
+from kitti_affordance.eval.table1 import nearest_marking_m
 from kitti_affordance.sim.ground_truth import compute_indicators
 
 W = 3.5  # lane width (m); markings of the 3-lane road at d = 0, 3.5, 7.0, 10.5 (d positive to the left)
@@ -26,9 +27,11 @@ def test_nearest_marking_from_either_system():
     assert got == pytest.approx([BY_HAND[d] for d in ds], abs=1e-9)
 
 
-def test_off_the_road_beyond_both_systems_is_nan():
-    # 2.0 m right of the right edge: no lane holds the centre, no marking within 1.2 m
-    assert np.isnan(nearest_marking_m(_rows([-2.0]))).all()
+def test_off_the_road_beyond_both_systems_reads_the_in_lane_sentinels_far_from_any_step():
+    # 2.0 m right of the right edge: no lane holds the centre, no marking within 1.2 m; both systems
+    # are off, so the reading is min(|-5|, |5|) m of the in-lane sentinels: weight 1 at any band under 3.8 m
+    assert nearest_marking_m(_rows([-2.0])) == pytest.approx([5.0])
+    assert boundary_weights(_rows([-2.0]), 3.0, 3.7).tolist() == [1.0]
 
 
 def test_a_mirrored_frame_has_the_same_nearest_marking():
