@@ -305,7 +305,12 @@ def load_affordance_checkpoint(path: str | Path, device: str = "cpu",
     ``mirror_tta`` says, the reading it was shipped with)."""
     from kitti_affordance.training.checkpoints import load_checkpoint
 
-    ckpt = load_checkpoint(path)
+    return affordance_predictor(path, load_checkpoint(path), device, mirror_tta)
+
+
+def affordance_predictor(path: str | Path, ckpt: dict[str, Any], device: str = "cpu",
+                         mirror_tta: bool | None = None) -> tuple[AffordancePredictor, str]:
+    """:func:`load_affordance_checkpoint` of a checkpoint already read (``ckpt``, from ``path``)."""
     spec = checkpoint_spec(path, ckpt)
     try:
         net = build_affordance_net(spec)

@@ -40,9 +40,9 @@ def load_net(checkpoint: str | Path) -> tuple[nn.Module, tuple[int, int], str]:
     ckpt = load_checkpoint(checkpoint)
     spec = ckpt.get("model_spec") or {}
     if "task" in spec:
-        from kitti_affordance.driving.nets import IMAGE_H, IMAGE_W, OutputAverage, load_affordance_checkpoint
+        from kitti_affordance.driving.nets import IMAGE_H, IMAGE_W, OutputAverage, affordance_predictor
 
-        pred, task = load_affordance_checkpoint(checkpoint)
+        pred, task = affordance_predictor(checkpoint, ckpt)  # the file is read once
         net = pred.net
         if isinstance(net, OutputAverage):
             log.info("%s averages %d nets; showing the first one's layers", checkpoint, len(net.members))
