@@ -52,7 +52,7 @@ def unit_to_steer(u: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class AffordanceSpec:
-    """What a checkpoint needs to rebuild the net."""
+    """What a checkpoint needs to rebuild the net, and the reading it ships with (``mirror_tta``)."""
 
     task: str = "affordance"
     model: str = "small"  # paper | small
