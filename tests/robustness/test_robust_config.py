@@ -166,6 +166,9 @@ BUNDLED_BY_FILE = {
     "affordance_width1_continue.yaml": _AFF, "affordance_width1_focus4.yaml": _AFF,
     "affordance_width1_focus4_seed1.yaml": _AFF, "affordance_width1_focus4_seed2.yaml": _AFF,
     "affordance_width1_focus4_boundary3_seed1.yaml": _AFF, "affordance_width1_focus4_boundary3_seed2.yaml": _AFF,
+    "affordance_width1_focus4_boundary3_seed3.yaml": _AFF, "affordance_width1_focus4_boundary3_seed4.yaml": _AFF,
+    "affordance_width1_focus4_boundary3_continue_t2.yaml": _AFF,
+    "affordance_width1_focus4_boundary3_continue_t4.yaml": _AFF,
     "reflex.yaml": _AFF, "reflex_light.yaml": _AFF,
 }
 BUNDLED = [(name, *mc) for name, mc in sorted(BUNDLED_BY_FILE.items())]
