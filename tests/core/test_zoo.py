@@ -14,7 +14,7 @@ import kitti_affordance.core.zoo as zoo
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.core.resources import package_dir
 
-SHIPPED = ("near", "far", "affordance", "affordance_t2", "affordance_t4", "affordance_r", "affordance_p", "affordance_n", "affordance_g11", "affordance_g10", "affordance_g9", "affordance_g8", "affordance_g7", "affordance_g6", "affordance_g5", "affordance_g4", "affordance_g3", "affordance_e", "affordance_l1", "affordance_c32", "reflex", "dpm")
+SHIPPED = ("near", "far", "affordance", "affordance_p2s2", "affordance_t2", "affordance_t4", "affordance_r", "affordance_p", "affordance_n", "affordance_g11", "affordance_g10", "affordance_g9", "affordance_g8", "affordance_g7", "affordance_g6", "affordance_g5", "affordance_g4", "affordance_g3", "affordance_e", "affordance_l1", "affordance_c32", "reflex", "dpm")
 
 
 def test_the_listed_nets_are_shipped_within_40_mb() -> None:
