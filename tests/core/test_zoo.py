@@ -178,3 +178,29 @@ def test_drive_defaults_to_the_shipped_affordance_net(tmp_path: Path) -> None:
 
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["inputs"]["checkpoint"] == "zoo:affordance"
+
+
+def test_the_default_affordance_net_is_read_with_mirror_tta_unless_told() -> None:
+    """zoo:affordance ships read with mirror TTA (eighteenth step): on a rendered frame its default reading of
+    the flipped frame is the mirror of its reading of the frame (the averaged pair is symmetric), a plain
+    reading is not, and ``mirror_tta=False`` reads plain."""
+    import numpy as np
+
+    from kitti_affordance.core.indicators import mirror
+    from kitti_affordance.driving.nets import load_affordance_checkpoint
+    from kitti_affordance.sim.camera import preset
+    from kitti_affordance.sim.render import Renderer
+    from kitti_affordance.sim.traffic import TrafficParams
+    from kitti_affordance.sim.world import World
+
+    assert zoo.read_card("affordance")["mirror_tta"] is True
+    world = World.random(np.random.default_rng(3), n_lanes=3, length=800.0, traffic=TrafficParams())
+    frame = Renderer(preset("torcs")).render(world.scene())
+    both = np.stack([frame, frame[:, ::-1]])
+    shipped, _ = load_affordance_checkpoint("zoo:affordance")
+    plain, _ = load_affordance_checkpoint("zoo:affordance", mirror_tta=False)
+    assert shipped.mirror_tta and not plain.mirror_tta
+    tta = shipped.predict(both)
+    np.testing.assert_allclose(tta[1], mirror(tta[0]), atol=1e-3)
+    raw = plain.predict(both)
+    assert np.abs(raw[1] - mirror(raw[0])).max() > 1e-2  # the flipped frame alone reads otherwise
