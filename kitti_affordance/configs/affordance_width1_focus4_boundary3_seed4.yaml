@@ -1,8 +1,9 @@
 # train: issue 17's seventeenth CPU step, frames near the state steps oversampled: set R (zoo:affordance_r,
 # width 1.0) trained 6,000 iterations more with its recipe (configs/affordance_width1_focus4.yaml: to_LL /
-# to_RR / to_L / to_R weighted 4x) under data-order seed 4 (the seventeenth step's third and fourth seeds),
+# to_RR / to_L / to_R weighted 4x) under data-order seed 4 (the seventeenth step's fourth seed),
 # but the training frames whose host centre is within 0.15 m of a state step (0.6 / 1.2 m from the nearest
-# marking; driving/sampling.py) drawn 3x as often. Its siblings (_seed1, _seed2, _seed3, _seed4) differ by the seed only. Selection on val.
+# marking; driving/sampling.py) drawn 3x as often. Its siblings (_seed1 to _seed4) differ by the seed only.
+# Selection on val.
 # Recorded run: docs/results.md ("Issue 17, seventeenth CPU step").
 kind: affordance
 model: small
