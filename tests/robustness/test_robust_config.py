@@ -169,6 +169,8 @@ BUNDLED_BY_FILE = {
     "affordance_width1_focus4_boundary3_seed3.yaml": _AFF, "affordance_width1_focus4_boundary3_seed4.yaml": _AFF,
     "affordance_width1_focus4_boundary3_continue_t2.yaml": _AFF,
     "affordance_width1_focus4_boundary3_continue_t4.yaml": _AFF,
+    "affordance_width1_focus4_boundary3_short_seed7.yaml": _AFF,
+    "affordance_width1_focus4_boundary3_short_seed8.yaml": _AFF,
     "reflex.yaml": _AFF, "reflex_light.yaml": _AFF,
 }
 BUNDLED = [(name, *mc) for name, mc in sorted(BUNDLED_BY_FILE.items())]
