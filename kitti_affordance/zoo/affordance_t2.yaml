@@ -12,7 +12,9 @@ description: 'The light affordance ConvNet (small net, width 1.0, input_scale 0.
   0.609 read with mirror TTA. Not shipped as zoo:affordance: its development drives with mirror TTA missed
   the seventeenth step''s margin bars (docs/results.md). Read plain by default (its spec says so); test
   0.740 plain, 0.693 with --mirror-tta. Kept as the starting weights of configs/affordance_width1_focus4_boundary3_continue_t2.yaml
-  (the eighteenth step).'
+  and _short_seed7/8.yaml (the eighteenth step). Read with mirror TTA it was zoo:affordance for an hour of that
+  step (development roads 10-14 passed its bar; 200 km of evaluation roads: 0 collisions, smallest gap 8.19 m),
+  until V7.'
 data:
   command: collect_driving --out drv200 --frames 200000 --seed 31 --workers 2 (configs/collect_driving.yaml);
     its first 50,000 rows equal drv50's, split by road
