@@ -10,7 +10,8 @@ Modes (SPEC §5):
                                                                KITTI 2D AP (official rules) of any results
   evaluate --affordance-baseline gist-whole|gist-half|lane --data D [--out E]
            [--affordance-config Y]                             Table 1 / Table 3 rows
-  evaluate --affordance C --data D [--split test] [--out E]   Table 1 row of an affordance ConvNet
+  evaluate --affordance C --data D [--split test] [--out E] [--bootstrap B]
+                                                               Table 1 row of an affordance ConvNet
 Each mode prints the Table 4 row(s) on stdout and writes ``report.json`` beside its outputs.
 """
 
@@ -86,6 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="--affordance: also read each frame flipped left-right and average the outputs "
                         "mirrored back with its own (beyond the paper; docs/driving.md); default: as the "
                         "checkpoint was shipped (its spec's mirror_tta)")
+    g.add_argument("--bootstrap", type=int, default=0, metavar="B",
+                   help="--affordance: also B resamples of the split's whole roads (seed 0): each column's 90 %% "
+                        "interval and the share at or under the paper (eval/bootstrap.py; 0: off)")
     g = ap.add_argument_group("KITTI 2D average precision of a results folder (the official rules)")
     g.add_argument("--ap", action="store_true", help="AP of --results against --labels, Easy/Moderate/Hard")
     g.add_argument("--labels", type=Path, help="folder of KITTI label files (or a KITTI folder with label_2/)")
@@ -229,7 +233,7 @@ def _affordance(args: argparse.Namespace) -> int:
 
     evaluate_affordance(args.affordance, args.data, args.out, split=args.split or "test",
                         batch_size=args.batch_size, device=args.device, method=args.method or "ConvNet",
-                        mirror_tta=args.mirror_tta)
+                        mirror_tta=args.mirror_tta, bootstrap=args.bootstrap)
     return 0
 
 

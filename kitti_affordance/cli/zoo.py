@@ -1,4 +1,4 @@
-"""``zoo [list | show NAME | verify | add NAME --from W --card C | average --out W A B …]``: the trained nets shipped with the package.
+"""``zoo [list | show NAME | verify | add NAME --from W --card C | average | soup --out W A B …]``: the trained nets shipped with the package.
 
 ``list`` (the default) prints one line per shipped net; ``show`` its card; ``verify`` checks every
 file against its card's sha256 (exit 2 on a mismatch). ``add`` (for maintainers) copies a
@@ -7,7 +7,8 @@ and a card = the hand-written provenance of ``--card`` (data and training comman
 measured metrics) + what the run itself says (iterations, the shipped weights' iteration, minutes,
 best val) + size and sha256. ``average`` (for maintainers, beyond the paper) writes the output average
 of affordance nets of one spec as one checkpoint in a folder that ``add`` ships
-(``driving/ensemble.py``).
+(``driving/ensemble.py``); ``soup`` (the same, beyond the paper) their weight average, one net
+(``driving/soup.py``).
 Any command that reads a checkpoint or a detector model takes ``zoo:NAME`` in its place.
 """
 
@@ -31,6 +32,8 @@ zoo add near --from runs/near --card provenance/near.yaml
 # (maintainers) two affordance nets of one spec read as one (outputs averaged): runs/avg/best.pt
 # is then scored (evaluate --affordance), driven (drive --checkpoint) or shipped (zoo add)
 zoo average --out runs/avg runs/a/best.pt runs/b/best.pt
+# (maintainers) their weight average, one net (for nets fine-tuned from one ancestor): runs/soup/best.pt
+zoo soup --out runs/soup runs/a/best.pt runs/b/best.pt
 """
 
 
@@ -53,6 +56,9 @@ def build_parser() -> argparse.ArgumentParser:
     avg = sub.add_parser("average", help="(maintainers) the output average of affordance nets as one checkpoint")
     avg.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
     avg.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
+    soup = sub.add_parser("soup", help="(maintainers) the weight average of affordance nets as one net")
+    soup.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
+    soup.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
     add_output_flags(p, progress=False)
     add_examples(p, EXAMPLES)
     return p
@@ -185,6 +191,11 @@ def main(argv: list[str] | None = None) -> int:
 
             rep = average_checkpoints(args.members, args.out)
             print(f"{args.out / 'best.pt'}: the output average of {len(rep['members'])} {rep['kind']} nets")
+        elif action == "soup":
+            from kitti_affordance.driving.soup import soup_checkpoints
+
+            rep = soup_checkpoints(args.members, args.out)
+            print(f"{args.out / 'best.pt'}: the weight average of {len(rep['members'])} {rep['kind']} nets, one net")
         else:
             card = add_to_zoo(args.name, args.source, args.card, args.zoo_dir, mirror_tta=args.mirror_tta)
             print(f"zoo:{card['name']}: {card['file']} ({card['size_bytes'] / 1e6:.2f} MB, sha256 {card['sha256'][:12]}…)")

@@ -30,6 +30,16 @@ def _member_spec(path: Path, ckpt: dict[str, Any]) -> AffordanceSpec:
     return spec
 
 
+def member_specs(members: list[str | Path], paths: list[Path], ckpts: list[dict[str, Any]]) -> AffordanceSpec:
+    """The one single-net spec that the checkpoints ``ckpts`` (named ``members``, read from ``paths``)
+    share; :class:`BadInput` naming the first that is an average already or of another spec or kind."""
+    specs = [_member_spec(p, c) for p, c in zip(paths, ckpts, strict=True)]
+    for p, c, s in zip(paths[1:], ckpts[1:], specs[1:], strict=True):
+        if s != specs[0] or c.get("kind") != ckpts[0].get("kind"):
+            raise BadInput(p, f"is a net of another spec ({spec_dict(s)}) than {members[0]} ({spec_dict(specs[0])})")
+    return specs[0]
+
+
 def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
     """Write the output average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two)
     to ``out_dir/best.pt`` and ``out_dir/report.json`` (each written atomically).
@@ -44,11 +54,7 @@ def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, A
         raise BadInput(None, f"an average needs at least two checkpoints, got {len(members)}")
     paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
     ckpts = [load_checkpoint(p) for p in paths]
-    specs = [_member_spec(p, c) for p, c in zip(paths, ckpts, strict=True)]
-    for p, c, s in zip(paths[1:], ckpts[1:], specs[1:], strict=True):
-        if s != specs[0] or c.get("kind") != ckpts[0].get("kind"):
-            raise BadInput(p, f"is a net of another spec ({spec_dict(s)}) than {members[0]} ({spec_dict(specs[0])})")
-    spec = spec_dict(dataclasses.replace(specs[0], members=len(members)))
+    spec = spec_dict(dataclasses.replace(member_specs(members, paths, ckpts), members=len(members)))
     listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
                "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
     out_dir = Path(out_dir)

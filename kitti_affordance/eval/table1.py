@@ -20,7 +20,7 @@ CLOSE_GAP_M = 15.0
 """True gaps (m) at or under which :func:`error_breakdown` reports a ``dist_*`` bias apart."""
 
 
-def _scored(truth: np.ndarray, act: np.ndarray, n: str) -> np.ndarray:
+def scored_samples(truth: np.ndarray, act: np.ndarray, n: str) -> np.ndarray:
     """Samples on which indicator ``n`` is scored: true value active (``dist_*``: in [2, 50] m)."""
     j = INDEX[n]
     keep = act[:, j].copy()
@@ -36,7 +36,7 @@ def table_mae(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] = NAME
     act = active_mask(truth)
     out = {}
     for n in names:
-        j, keep = INDEX[n], _scored(truth, act, n)
+        j, keep = INDEX[n], scored_samples(truth, act, n)
         err = np.abs(pred[keep, j] - truth[keep, j])
         out[n] = {"mae": float(err.mean()) if len(err) else None, "n": int(keep.sum())}
     return out
@@ -74,7 +74,7 @@ def error_breakdown(pred: np.ndarray, truth: np.ndarray, names: tuple[str, ...] 
     act_true, act_pred = active_mask(truth), active_mask(pred)
     out: dict[str, dict] = {}
     for n in names:
-        j, keep = INDEX[n], _scored(truth, act_true, n)
+        j, keep = INDEX[n], scored_samples(truth, act_true, n)
         signed = pred[keep, j] - truth[keep, j]
         err, missed = np.abs(signed), ~act_pred[keep, j]
         inactive = ~act_true[:, j]

@@ -95,3 +95,23 @@ def test_reflex_checkpoint_and_missing_data_are_one_line_errors(case, tmp_path, 
     assert main(["--affordance", str(ckpt), "--data", str(tmp_path / "nowhere")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "reflex" in err[0] and "nowhere" in err[1]
+
+
+def test_bootstrap_resamples_whole_roads(case, tmp_path, capsys):
+    data, ckpt = case
+    assert main(["--affordance", str(ckpt), "--data", str(data), "--bootstrap", "50"]) == 2
+    assert "no episode column" in capsys.readouterr().err  # refused before any frame is read
+    labels = pd.read_parquet(data / "labels.parquet")
+    labels["episode"] = [0, 1, 2, 0]  # the test rows a, b, c on three roads
+    labels.to_parquet(data / "labels.parquet")
+    out = tmp_path / "eval"
+    assert main(["--affordance", str(ckpt), "--data", str(data), "--out", str(out), "--bootstrap", "3000"]) == 0
+    assert "90 % interval over roads (3000 resamples of the split's 3 roads" in capsys.readouterr().out
+    boot = json.loads((out / "table1.json").read_text())["bootstrap"]
+    assert boot["roads"] == 3
+    # to_LL is scored on a alone (0.1 m, under the paper's 0.188): at the aim when road 0 is among the
+    # three drawn, 1 - (2/3)^3 = 19/27 of the resamples; dist_MM reads 5 m and 20 m: never at 4.738
+    assert boot["indicators"]["toMarking_LL"]["at_or_under_aim"] == pytest.approx(19 / 27, abs=0.03)
+    assert boot["indicators"]["dist_MM"]["at_or_under_aim"] == 0.0
+    lo, hi = boot["indicators"]["angle"]["lo"], boot["indicators"]["angle"]["hi"]
+    assert 0.01 <= lo < 0.02 < hi <= 0.03  # angle errors 0.01, 0.02, 0.03 rad, one a road
