@@ -21,7 +21,10 @@ description: 'The light affordance ConvNet (small net, width 1.0, input_scale 0.
   TTA 0.693 with 11 under); 200 km of evaluation roads 1000-1009 with TTA: 0 collisions, 0 s off road,
   p95 centre offset at most 0.123 m, smallest gap 8.69 m (road 1007; T2 + TTA 8.19 m, gt 4.95 m), smallest
   time to contact 1.39 s (road 1003; T2 + TTA 1.43 s, gt 1.16 s), hardest braking 5.0 m/s2, under the
-  controller of bf885aa. The default of drive --perception convnet and perceive (docs/results.md).'
+  controller of bf885aa. On drv200''s whole test split (201 roads, drv50''s 50 among them; the reading
+  of record from the nineteenth step): 12 of 13 at or under the paper, mean ratio 0.650, to_LL 0.189 m
+  (1.008x; 90 % interval over resamples of whole roads 0.93-1.08x, at or under in 45 % of them). The
+  default of drive --perception convnet and perceive (docs/results.md).'
 data:
   command: collect_driving --out drv200 --frames 200000 --seed 31 --workers 2 (configs/collect_driving.yaml);
     its first 50,000 rows equal drv50's, split by road
