@@ -40,6 +40,36 @@ def member_specs(members: list[str | Path], paths: list[Path], ckpts: list[dict[
     return specs[0]
 
 
+def read_members(members: list[str | Path], what: str) -> tuple[list[dict[str, Any]], AffordanceSpec, list[dict[str, Any]]]:
+    """The checkpoints ``members`` (paths or ``zoo:NAME``, at least two, single nets of one spec) read for
+    ``what`` ("an average", "a soup"): ``(ckpts, spec, listed)``, ``listed`` naming each with its sha256,
+    iteration and best val; :class:`BadInput` naming the file otherwise."""
+    if len(members) < 2:
+        raise BadInput(None, f"{what} needs at least two checkpoints, got {len(members)}")
+    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
+    ckpts = [load_checkpoint(p) for p in paths]
+    spec = member_specs(members, paths, ckpts)
+    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
+               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
+    return ckpts, spec, listed
+
+
+def write_combined(out_dir: Path, kind: str, model: dict[str, Any], spec: AffordanceSpec,
+                   listed: list[dict[str, Any]], meta_key: str, report: dict[str, Any]) -> dict[str, Any]:
+    """Write one net made of several (``model`` its state dict; the members ``listed`` under
+    ``meta.<meta_key>``) as ``out_dir/best.pt`` and ``out_dir/report.json`` (``report``: its ``command``,
+    ``inputs``, ``did``, ``seconds``), each atomically; returns the report's own keys
+    ``{"kind", "members", "model_spec", "iterations_to"}``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(out_dir / "best.pt", {"format": CHECKPOINT_FORMAT, "kind": kind, "iteration": None,
+                                          "best_val": None, "model": model, "model_spec": spec_dict(spec),
+                                          "meta": {meta_key: listed}})
+    own = {"kind": kind, "members": listed, "model_spec": spec_dict(spec), "iterations_to": None}
+    write_report(out_dir, {**report, "outputs": [str(out_dir / "best.pt")], "skipped": [], **own})
+    return own
+
+
 def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
     """Write the output average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two)
     to ``out_dir/best.pt`` and ``out_dir/report.json`` (each written atomically).
@@ -50,22 +80,10 @@ def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, A
         beside report.json's common ones (docs/reports.md).
     """
     t0 = time.time()
-    if len(members) < 2:
-        raise BadInput(None, f"an average needs at least two checkpoints, got {len(members)}")
-    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
-    ckpts = [load_checkpoint(p) for p in paths]
-    spec = spec_dict(dataclasses.replace(member_specs(members, paths, ckpts), members=len(members)))
-    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
-               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    save_checkpoint(out_dir / "best.pt", {
-        "format": CHECKPOINT_FORMAT, "kind": ckpts[0]["kind"], "iteration": None, "best_val": None,
-        "model": {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()},
-        "model_spec": spec, "meta": {"members": listed}})
-    own = {"kind": ckpts[0]["kind"], "members": listed, "model_spec": spec, "iterations_to": None}
-    write_report(out_dir, {"command": "zoo average", "inputs": {"checkpoints": [str(m) for m in members]},
-                           "outputs": [str(out_dir / "best.pt")],
+    ckpts, spec, listed = read_members(members, "an average")
+    model = {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()}
+    return write_combined(out_dir, ckpts[0]["kind"], model, dataclasses.replace(spec, members=len(members)),
+                          listed, "members",
+                          {"command": "zoo average", "inputs": {"checkpoints": [str(m) for m in members]},
                            "did": f"wrote the output average of {len(members)} nets as one checkpoint",
-                           "skipped": [], "seconds": round(time.time() - t0, 2), **own})
-    return own
+                           "seconds": round(time.time() - t0, 2)})

@@ -22,12 +22,7 @@ from typing import Any
 
 import torch
 
-from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.fileio import write_report
-from kitti_affordance.core.zoo import resolve, sha256_file
-from kitti_affordance.driving.ensemble import member_specs
-from kitti_affordance.driving.nets import spec_dict
-from kitti_affordance.training.checkpoints import CHECKPOINT_FORMAT, load_checkpoint, save_checkpoint
+from kitti_affordance.driving.ensemble import read_members, write_combined
 
 
 def average_state_dicts(states: list[dict[str, torch.Tensor]]) -> dict[str, torch.Tensor]:
@@ -57,22 +52,9 @@ def soup_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]
         beside report.json's common ones (docs/reports.md).
     """
     t0 = time.time()
-    if len(members) < 2:
-        raise BadInput(None, f"a soup needs at least two checkpoints, got {len(members)}")
-    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
-    ckpts = [load_checkpoint(p) for p in paths]
-    spec = spec_dict(member_specs(members, paths, ckpts))
-    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
-               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    save_checkpoint(out_dir / "best.pt", {
-        "format": CHECKPOINT_FORMAT, "kind": ckpts[0]["kind"], "iteration": None, "best_val": None,
-        "model": average_state_dicts([c["model"] for c in ckpts]), "model_spec": spec,
-        "meta": {"soup_of": listed}})
-    own = {"kind": ckpts[0]["kind"], "members": listed, "model_spec": spec, "iterations_to": None}
-    write_report(out_dir, {"command": "zoo soup", "inputs": {"checkpoints": [str(m) for m in members]},
-                           "outputs": [str(out_dir / "best.pt")],
+    ckpts, spec, listed = read_members(members, "a soup")
+    return write_combined(out_dir, ckpts[0]["kind"], average_state_dicts([c["model"] for c in ckpts]), spec,
+                          listed, "soup_of",
+                          {"command": "zoo soup", "inputs": {"checkpoints": [str(m) for m in members]},
                            "did": f"wrote the weight average of {len(members)} nets as one net",
-                           "skipped": [], "seconds": round(time.time() - t0, 2), **own})
-    return own
+                           "seconds": round(time.time() - t0, 2)})

@@ -9,26 +9,18 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from tiny_nets import SPEC, member_state
 
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.driving.ensemble import average_checkpoints
 from kitti_affordance.driving.gates import decode_gated
-from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net, load_affordance_checkpoint, spec_dict
+from kitti_affordance.driving.nets import AffordanceSpec, load_affordance_checkpoint, spec_dict
 from kitti_affordance.training.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
-
-SPEC = AffordanceSpec(task="affordance", model="small", width=0.25, input_scale=0.25, gated=True)
 
 
 def _checkpoint(path: Path, seed: int, spec: AffordanceSpec = SPEC) -> Path:
-    torch.manual_seed(seed)
-    net = build_affordance_net(spec).eval()
-    with torch.no_grad():  # BatchNorm statistics of their own, so that the members differ there too
-        for m in net.modules():
-            if isinstance(m, torch.nn.BatchNorm2d):
-                m.running_mean.uniform_(-0.2, 0.2)
-                m.running_var.uniform_(0.5, 1.5)
     save_checkpoint(path, {"format": CHECKPOINT_FORMAT, "kind": "affordance", "iteration": 10 * seed,
-                           "model": net.state_dict(), "model_spec": spec_dict(spec), "best_val": 0.5 + seed})
+                           "model": member_state(seed, spec), "model_spec": spec_dict(spec), "best_val": 0.5 + seed})
     return path
 
 

@@ -9,26 +9,13 @@ import numpy as np
 import pytest
 import torch
 import yaml
+from tiny_nets import SPEC, member_state
 
 from kitti_affordance.core.errors import BadInput
 from kitti_affordance.driving.ensemble import average_checkpoints
-from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net, load_affordance_checkpoint, spec_dict
+from kitti_affordance.driving.nets import AffordanceSpec, load_affordance_checkpoint, spec_dict
 from kitti_affordance.driving.soup import soup_checkpoints
 from kitti_affordance.training.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
-
-SPEC = AffordanceSpec(task="affordance", model="small", width=0.25, input_scale=0.25, gated=True)
-
-
-def _state(seed: int, spec: AffordanceSpec = SPEC) -> dict[str, torch.Tensor]:
-    torch.manual_seed(seed)
-    net = build_affordance_net(spec).eval()
-    with torch.no_grad():  # BatchNorm statistics of their own, so that the members differ there too
-        for m in net.modules():
-            if isinstance(m, torch.nn.BatchNorm2d):
-                m.running_mean.uniform_(-0.2, 0.2)
-                m.running_var.uniform_(0.5, 1.5)
-                m.num_batches_tracked.fill_(100 * seed)
-    return net.state_dict()
 
 
 def _save(path: Path, state: dict[str, torch.Tensor], spec: AffordanceSpec = SPEC, iteration: int = 10) -> Path:
@@ -42,7 +29,7 @@ def _frames(n: int = 3) -> np.ndarray:
 
 
 def test_every_weight_and_statistic_is_the_members_mean(tmp_path: Path) -> None:
-    base = _state(1)
+    base = member_state(1)
     # member b is member a with every float tensor shifted by +0.3 (and its batch counts by +50):
     # the soup's tensors are then a's + 0.1 for three members a, a, b, by hand
     a = _save(tmp_path / "a.pt", base)
@@ -60,7 +47,7 @@ def test_every_weight_and_statistic_is_the_members_mean(tmp_path: Path) -> None:
 
 
 def test_the_soup_is_one_net_and_reads_unlike_the_output_average(tmp_path: Path) -> None:
-    a, b = _save(tmp_path / "a.pt", _state(1)), _save(tmp_path / "b.pt", _state(2))
+    a, b = _save(tmp_path / "a.pt", member_state(1)), _save(tmp_path / "b.pt", member_state(2))
     soup_checkpoints([a, b], tmp_path / "soup")
     average_checkpoints([a, b], tmp_path / "avg")
     soup, task = load_affordance_checkpoint(tmp_path / "soup" / "best.pt")
@@ -81,7 +68,7 @@ def test_the_soup_is_one_net_and_reads_unlike_the_output_average(tmp_path: Path)
 def test_zoo_soup_then_zoo_add_ships_it_with_its_members(tmp_path: Path, capsys) -> None:
     from kitti_affordance.cli.zoo import main
 
-    a, b = _save(tmp_path / "a.pt", _state(1), iteration=10), _save(tmp_path / "b.pt", _state(2), iteration=20)
+    a, b = _save(tmp_path / "a.pt", member_state(1), iteration=10), _save(tmp_path / "b.pt", member_state(2), iteration=20)
     assert main(["soup", "--out", str(tmp_path / "W"), str(a), str(b)]) == 0
     assert "weight average of 2 affordance nets, one net" in capsys.readouterr().out
     report = json.loads((tmp_path / "W" / "report.json").read_text())
@@ -97,14 +84,14 @@ def test_zoo_soup_then_zoo_add_ships_it_with_its_members(tmp_path: Path, capsys)
 
 
 def test_members_of_another_spec_an_average_or_one_alone_are_refused_naming_the_file(tmp_path: Path) -> None:
-    a = _save(tmp_path / "a.pt", _state(1))
+    a = _save(tmp_path / "a.pt", member_state(1))
     wide_spec = AffordanceSpec(**{**spec_dict(SPEC), "width": 0.5})
-    wide = _save(tmp_path / "wide.pt", _state(2, wide_spec), wide_spec)
+    wide = _save(tmp_path / "wide.pt", member_state(2, wide_spec), wide_spec)
     with pytest.raises(BadInput, match="wide.pt.*another spec"):
         soup_checkpoints([a, wide], tmp_path / "out")
     with pytest.raises(BadInput, match="at least two"):
         soup_checkpoints([a], tmp_path / "out")
-    average_checkpoints([a, _save(tmp_path / "b.pt", _state(2))], tmp_path / "avg")
+    average_checkpoints([a, _save(tmp_path / "b.pt", member_state(2))], tmp_path / "avg")
     with pytest.raises(BadInput, match="avg.*already an average of 2"):
         soup_checkpoints([a, tmp_path / "avg" / "best.pt"], tmp_path / "out")
     assert not (tmp_path / "out").exists()  # nothing written for a refused soup
