@@ -2,7 +2,7 @@
 
 ``zoo soup --out W A.pt B.pt …`` writes ``W/best.pt``: a training-format checkpoint of **one** net whose
 every floating-point tensor (weights, biases, BatchNorm running mean and variance) is the mean of the
-members' tensors of that name,
+members' tensors of that name (``torch.optim.swa_utils.AveragedModel`` with equal weights),
 
     θ_soup = (1/k) Σ_i θ_i,
 
@@ -21,24 +21,28 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from torch.optim.swa_utils import AveragedModel
 
 from kitti_affordance.driving.ensemble import read_members, write_combined
+from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net
 
 
-def average_state_dicts(states: list[dict[str, torch.Tensor]]) -> dict[str, torch.Tensor]:
-    """The tensor-by-tensor mean of state dicts with one set of names and shapes (float tensors, averaged
-    in float64 and cast back to their dtype); integer tensors take the members' largest value."""
-    names = list(states[0])
-    for k, s in enumerate(states[1:], start=1):
-        if list(s) != names or any(s[n].shape != states[0][n].shape for n in names):
-            raise ValueError(f"member {k} has other tensors than member 0")
-    out = {}
-    for n in names:
-        stack = torch.stack([s[n] for s in states])
-        if stack.is_floating_point():
-            out[n] = stack.double().mean(dim=0).to(states[0][n].dtype)
-        else:
-            out[n] = stack.max(dim=0).values
+def average_state_dicts(states: list[dict[str, torch.Tensor]], spec: AffordanceSpec) -> dict[str, torch.Tensor]:
+    """The equal-weight average of the nets of ``spec`` whose state dicts are ``states``, by
+    ``torch.optim.swa_utils.AveragedModel`` (parameters and floating-point buffers; the same averager as
+    the training loop's ``ema_decay``, here with equal weights); integer buffers take the members' largest."""
+    nets = []
+    for state in states:
+        net = build_affordance_net(spec)
+        net.load_state_dict(state)  # a member with other tensors: RuntimeError naming them
+        nets.append(net)
+    avg = AveragedModel(nets[0], use_buffers=True)
+    for net in nets:
+        avg.update_parameters(net)
+    out = avg.module.state_dict()
+    for name, value in out.items():
+        if not value.is_floating_point():
+            out[name] = torch.stack([s[name] for s in states]).max(dim=0).values
     return out
 
 
@@ -53,7 +57,7 @@ def soup_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]
     """
     t0 = time.time()
     ckpts, spec, listed = read_members(members, "a soup")
-    return write_combined(out_dir, ckpts[0]["kind"], average_state_dicts([c["model"] for c in ckpts]), spec,
+    return write_combined(out_dir, ckpts[0]["kind"], average_state_dicts([c["model"] for c in ckpts], spec), spec,
                           listed, "soup_of",
                           {"command": "zoo soup", "inputs": {"checkpoints": [str(m) for m in members]},
                            "did": f"wrote the weight average of {len(members)} nets as one net",
