@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ def _member_spec(path: Path, ckpt: dict[str, Any]) -> AffordanceSpec:
     return spec
 
 
-def member_specs(members: list[str | Path], paths: list[Path], ckpts: list[dict[str, Any]]) -> AffordanceSpec:
+def _common_spec(members: list[str | Path], paths: list[Path], ckpts: list[dict[str, Any]]) -> AffordanceSpec:
     """The one single-net spec that the checkpoints ``ckpts`` (named ``members``, read from ``paths``)
     share; :class:`BadInput` naming the first that is an average already or of another spec or kind."""
     specs = [_member_spec(p, c) for p, c in zip(paths, ckpts, strict=True)]
@@ -40,39 +41,16 @@ def member_specs(members: list[str | Path], paths: list[Path], ckpts: list[dict[
     return specs[0]
 
 
-def read_members(members: list[str | Path], what: str) -> tuple[list[dict[str, Any]], AffordanceSpec, list[dict[str, Any]]]:
-    """The checkpoints ``members`` (paths or ``zoo:NAME``, at least two, single nets of one spec) read for
-    ``what`` ("an average", "a soup"): ``(ckpts, spec, listed)``, ``listed`` naming each with its sha256,
-    iteration and best val; :class:`BadInput` naming the file otherwise."""
-    if len(members) < 2:
-        raise BadInput(None, f"{what} needs at least two checkpoints, got {len(members)}")
-    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
-    ckpts = [load_checkpoint(p) for p in paths]
-    spec = member_specs(members, paths, ckpts)
-    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
-               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
-    return ckpts, spec, listed
+Combine = Callable[[list[dict[str, Any]], AffordanceSpec], tuple[dict[str, Any], AffordanceSpec]]
+"""(members' checkpoints, their common spec) → (the combined net's state dict, its spec)."""
 
 
-def write_combined(out_dir: Path, kind: str, model: dict[str, Any], spec: AffordanceSpec,
-                   listed: list[dict[str, Any]], meta_key: str, report: dict[str, Any]) -> dict[str, Any]:
-    """Write one net made of several (``model`` its state dict; the members ``listed`` under
-    ``meta.<meta_key>``) as ``out_dir/best.pt`` and ``out_dir/report.json`` (``report``: its ``command``,
-    ``inputs``, ``did``, ``seconds``), each atomically; returns the report's own keys
-    ``{"kind", "members", "model_spec", "iterations_to"}``."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    save_checkpoint(out_dir / "best.pt", {"format": CHECKPOINT_FORMAT, "kind": kind, "iteration": None,
-                                          "best_val": None, "model": model, "model_spec": spec_dict(spec),
-                                          "meta": {meta_key: listed}})
-    own = {"kind": kind, "members": listed, "model_spec": spec_dict(spec), "iterations_to": None}
-    write_report(out_dir, {**report, "outputs": [str(out_dir / "best.pt")], "skipped": [], **own})
-    return own
-
-
-def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
-    """Write the output average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two)
-    to ``out_dir/best.pt`` and ``out_dir/report.json`` (each written atomically).
+def combine_checkpoints(members: list[str | Path], out_dir: Path, combine: Combine, *, command: str,
+                        meta_key: str, did: str) -> dict[str, Any]:
+    """Read the checkpoints ``members`` (paths or ``zoo:NAME``, at least two single nets of one spec), make
+    one net of them with ``combine`` and write it as ``out_dir/best.pt`` (its ``meta.<meta_key>`` naming
+    each member with its sha256, iteration and best val) and ``out_dir/report.json`` (``command``, ``did``),
+    each atomically. Nothing is written when a member is refused (:class:`BadInput` naming it).
 
     Returns:
         The report's own keys: ``{"kind", "members": [{"checkpoint", "sha256", "iteration",
@@ -80,10 +58,34 @@ def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, A
         beside report.json's common ones (docs/reports.md).
     """
     t0 = time.time()
-    ckpts, spec, listed = read_members(members, "an average")
+    if len(members) < 2:
+        raise BadInput(None, f"{command} needs at least two checkpoints, got {len(members)}")
+    paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
+    ckpts = [load_checkpoint(p) for p in paths]
+    model, spec = combine(ckpts, _common_spec(members, paths, ckpts))
+    listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
+               "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
+    kind = ckpts[0]["kind"]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    save_checkpoint(out_dir / "best.pt", {"format": CHECKPOINT_FORMAT, "kind": kind, "iteration": None,
+                                          "best_val": None, "model": model, "model_spec": spec_dict(spec),
+                                          "meta": {meta_key: listed}})
+    own = {"kind": kind, "members": listed, "model_spec": spec_dict(spec), "iterations_to": None}
+    write_report(out_dir, {"command": command, "inputs": {"checkpoints": [str(m) for m in members]},
+                           "outputs": [str(out_dir / "best.pt")], "did": did, "skipped": [],
+                           "seconds": round(time.time() - t0, 2), **own})
+    return own
+
+
+def _stacked(ckpts: list[dict[str, Any]], spec: AffordanceSpec) -> tuple[dict[str, Any], AffordanceSpec]:
+    """Member ``i``'s weights under ``members.<i>.``, the spec with ``members = k``."""
     model = {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()}
-    return write_combined(out_dir, ckpts[0]["kind"], model, dataclasses.replace(spec, members=len(members)),
-                          listed, "members",
-                          {"command": "zoo average", "inputs": {"checkpoints": [str(m) for m in members]},
-                           "did": f"wrote the output average of {len(members)} nets as one checkpoint",
-                           "seconds": round(time.time() - t0, 2)})
+    return model, dataclasses.replace(spec, members=len(ckpts))
+
+
+def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
+    """Write the output average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two)
+    to ``out_dir/best.pt`` and ``out_dir/report.json``: :func:`combine_checkpoints` (its returns)."""
+    return combine_checkpoints(members, out_dir, _stacked, command="zoo average", meta_key="members",
+                               did=f"wrote the output average of {len(members)} nets as one checkpoint")

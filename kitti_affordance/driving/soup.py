@@ -16,14 +16,13 @@ architecture, width, input scale and gating); nothing here checks the ancestry, 
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 from typing import Any
 
 import torch
 from torch.optim.swa_utils import AveragedModel
 
-from kitti_affordance.driving.ensemble import read_members, write_combined
+from kitti_affordance.driving.ensemble import combine_checkpoints
 from kitti_affordance.driving.nets import AffordanceSpec, build_affordance_net
 
 
@@ -46,19 +45,14 @@ def average_state_dicts(states: list[dict[str, torch.Tensor]], spec: AffordanceS
     return out
 
 
+def _weight_average(ckpts: list[dict[str, Any]], spec: AffordanceSpec) -> tuple[dict[str, Any], AffordanceSpec]:
+    """The members' weight average under their own (single-net) spec."""
+    return average_state_dicts([c["model"] for c in ckpts], spec), spec
+
+
 def soup_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:
     """Write the weight average of the checkpoints ``members`` (paths or ``zoo:NAME``, at least two) to
-    ``out_dir/best.pt`` and ``out_dir/report.json`` (each written atomically).
-
-    Returns:
-        The report's own keys: ``{"kind", "members": [{"checkpoint", "sha256", "iteration",
-        "best_val"}], "model_spec", "iterations_to"}`` (``iterations_to`` is None: no run of its own),
-        beside report.json's common ones (docs/reports.md).
-    """
-    t0 = time.time()
-    ckpts, spec, listed = read_members(members, "a soup")
-    return write_combined(out_dir, ckpts[0]["kind"], average_state_dicts([c["model"] for c in ckpts], spec), spec,
-                          listed, "soup_of",
-                          {"command": "zoo soup", "inputs": {"checkpoints": [str(m) for m in members]},
-                           "did": f"wrote the weight average of {len(members)} nets as one net",
-                           "seconds": round(time.time() - t0, 2)})
+    ``out_dir/best.pt`` and ``out_dir/report.json``:
+    :func:`~kitti_affordance.driving.ensemble.combine_checkpoints` (its returns; members under ``meta.soup_of``)."""
+    return combine_checkpoints(members, out_dir, _weight_average, command="zoo soup", meta_key="soup_of",
+                               did=f"wrote the weight average of {len(members)} nets as one net")
