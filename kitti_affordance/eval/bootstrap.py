@@ -44,10 +44,6 @@ def road_sums(pred: np.ndarray, truth: np.ndarray, roads: np.ndarray) -> tuple[n
     return ids, sums, counts
 
 
-def _num(x: float | None) -> float | None:
-    return None if x is None else float(x)
-
-
 def road_bootstrap(pred: np.ndarray, truth: np.ndarray, roads: np.ndarray, resamples: int = 2000,
                    seed: int = 0, level: float = 0.90,
                    aim: dict[str, float] = PAPER_CONVNET_MAE) -> dict[str, Any]:
@@ -69,12 +65,12 @@ def road_bootstrap(pred: np.ndarray, truth: np.ndarray, roads: np.ndarray, resam
     goal = np.array([aim[n] for n in NAMES])
     under = np.nan_to_num(mae, nan=np.inf) <= goal
     tail = 100.0 * (1.0 - level) / 2.0
-    ends = [np.nanpercentile(mae[:, j], [tail, 100.0 - tail]) if np.isfinite(mae[:, j]).any() else (None, None)
-            for j in range(len(NAMES))]  # an indicator the split never scores has no interval
-    ratio = np.nanmean(np.where(np.isfinite(mae), mae / goal, np.nan), axis=1)
+    ends = [[float(e) for e in np.nanpercentile(mae[:, j], [tail, 100.0 - tail])] if counts[:, j].any()
+            else [None, None] for j in range(len(NAMES))]  # an indicator the split never scores has no interval
+    ratio = np.nanmean(mae / goal, axis=1)  # angle is scored on every sample: never an empty row
     return {"roads": int(len(ids)), "resamples": int(resamples), "seed": int(seed), "level": float(level),
-            "indicators": {n: {"lo": _num(ends[j][0]), "hi": _num(ends[j][1]),
-                               "at_or_under_aim": float(under[:, j].mean())} for j, n in enumerate(NAMES)},
+            "indicators": {n: {"lo": ends[j][0], "hi": ends[j][1], "at_or_under_aim": float(under[:, j].mean())}
+                           for j, n in enumerate(NAMES)},
             "all_at_or_under_aim": float(under.all(axis=1).mean()),
             "mean_ratio": dict(zip(("lo", "hi"), map(float, np.percentile(ratio, [tail, 100.0 - tail]))))}
 

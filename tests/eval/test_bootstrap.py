@@ -42,6 +42,10 @@ def test_resamples_pool_the_drawn_roads_frames() -> None:
     assert boot["roads"] == 2 and boot["resamples"] == 4000
     # with the angle over the aim in 1/4 of the resamples, all 13 are under in at most 3/4
     assert boot["all_at_or_under_aim"] <= boot["indicators"]["angle"]["at_or_under_aim"]
+    # in-lane frames never score to_L, to_M, to_R, dist_L, dist_R: no resample has all 13 at the aim
+    assert boot["all_at_or_under_aim"] == 0.0
+    # the mean ratio runs over the 8 scored columns, 7 of them exact: angle's MAE / 2.0 / 8, so 1 / 16 to 5 / 16
+    assert (boot["mean_ratio"]["lo"], boot["mean_ratio"]["hi"]) == pytest.approx((1 / 16, 5 / 16))
 
 
 def test_a_resample_without_a_scored_sample_is_not_at_the_aim() -> None:
