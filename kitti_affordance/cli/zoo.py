@@ -53,12 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
     add.add_argument("--mirror-tta", action="store_true",
                      help="affordance / reflex: ship it read with mirror TTA by default (its spec's mirror_tta; "
                           "readers may still turn it off)")
-    avg = sub.add_parser("average", help="(maintainers) the output average of affordance nets as one checkpoint")
-    avg.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
-    avg.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
-    soup = sub.add_parser("soup", help="(maintainers) the weight average of affordance nets as one net")
-    soup.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
-    soup.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
+    for action, what in (("average", "the output average of affordance nets as one checkpoint"),
+                         ("soup", "the weight average of affordance nets as one net")):
+        combined = sub.add_parser(action, help=f"(maintainers) {what}")
+        combined.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
+        combined.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
     add_output_flags(p, progress=False)
     add_examples(p, EXAMPLES)
     return p
