@@ -1,5 +1,5 @@
 """Small gated affordance nets that differ everywhere, BatchNorm statistics included: members for the
-tests of output averages (``zoo average``) and soups (``zoo soup``)."""
+tests of output averages (``zoo average``), soups (``zoo soup``) and routed pairs (``zoo route``)."""
 
 from __future__ import annotations
 

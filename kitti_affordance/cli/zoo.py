@@ -1,4 +1,4 @@
-"""``zoo [list | show NAME | verify | add NAME --from W --card C | average | soup --out W A B …]``: the trained nets shipped with the package.
+"""``zoo [list | show NAME | verify | add NAME --from W --card C | average | soup --out W A B … | route --out W --on-marking A --in-lane B]``: the trained nets shipped with the package.
 
 ``list`` (the default) prints one line per shipped net; ``show`` its card; ``verify`` checks every
 file against its card's sha256 (exit 2 on a mismatch). ``add`` (for maintainers) copies a
@@ -8,7 +8,7 @@ measured metrics) + what the run itself says (iterations, the shipped weights' i
 best val) + size and sha256. ``average`` (for maintainers, beyond the paper) writes the output average
 of affordance nets of one spec as one checkpoint in a folder that ``add`` ships
 (``driving/ensemble.py``); ``soup`` (the same, beyond the paper) their weight average, one net
-(``driving/soup.py``).
+(``driving/soup.py``); ``route`` (the same) two nets read by system (``driving/routing.py``).
 Any command that reads a checkpoint or a detector model takes ``zoo:NAME`` in its place.
 """
 
@@ -34,6 +34,8 @@ zoo add near --from runs/near --card provenance/near.yaml
 zoo average --out runs/avg runs/a/best.pt runs/b/best.pt
 # (maintainers) their weight average, one net (for nets fine-tuned from one ancestor): runs/soup/best.pt
 zoo soup --out runs/soup runs/a/best.pt runs/b/best.pt
+# (maintainers) each indicator system read by its own net (the narrower widened): runs/route/best.pt
+zoo route --out runs/route --on-marking runs/a/best.pt --in-lane runs/b/best.pt
 """
 
 
@@ -58,6 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
         combined = sub.add_parser(action, help=f"(maintainers) {what}")
         combined.add_argument("members", nargs="+", help="checkpoints of one spec (paths or zoo:NAME), at least two")
         combined.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
+    route = sub.add_parser("route", help="(maintainers) two affordance nets read by system as one checkpoint")
+    route.add_argument("--on-marking", required=True, help="the net that reads angle and the on-marking system")
+    route.add_argument("--in-lane", required=True, help="the net that reads the in-lane system")
+    route.add_argument("--out", type=Path, required=True, help="folder W for best.pt and report.json")
     add_output_flags(p, progress=False)
     add_examples(p, EXAMPLES)
     return p
@@ -195,6 +201,12 @@ def main(argv: list[str] | None = None) -> int:
 
             rep = soup_checkpoints(args.members, args.out)
             print(f"{args.out / 'best.pt'}: the weight average of {len(rep['members'])} {rep['kind']} nets, one net")
+        elif action == "route":
+            from kitti_affordance.driving.routing import route_checkpoints
+
+            rep = route_checkpoints(args.on_marking, args.in_lane, args.out)
+            print(f"{args.out / 'best.pt'}: {args.on_marking} reads angle and the on-marking system, "
+                  f"{args.in_lane} the in-lane system")
         else:
             card = add_to_zoo(args.name, args.source, args.card, args.zoo_dir, mirror_tta=args.mirror_tta)
             print(f"zoo:{card['name']}: {card['file']} ({card['size_bytes'] / 1e6:.2f} MB, sha256 {card['sha256'][:12]}…)")

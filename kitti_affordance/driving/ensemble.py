@@ -43,13 +43,15 @@ def _common_spec(members: list[str | Path], paths: list[Path], ckpts: list[dict[
 
 Combine = Callable[[list[dict[str, Any]], AffordanceSpec], tuple[dict[str, Any], AffordanceSpec]]
 """(members' checkpoints, their common spec) → (the combined net's state dict, its spec)."""
+CommonSpec = Callable[[list[str | Path], list[Path], list[dict[str, Any]]], AffordanceSpec]
+"""(members as named, their files, their checkpoints) → the spec they are combined under, or BadInput."""
 
 
 def combine_checkpoints(members: list[str | Path], out_dir: Path, combine: Combine, *, command: str,
-                        meta_key: str, did: str) -> dict[str, Any]:
-    """Read the checkpoints ``members`` (paths or ``zoo:NAME``, at least two single nets of one spec), make
-    one net of them with ``combine`` and write it as ``out_dir/best.pt`` (its ``meta.<meta_key>`` naming
-    each member with its sha256, iteration and best val) and ``out_dir/report.json`` (``command``, ``did``),
+                        meta_key: str, did: str, common_spec: CommonSpec = _common_spec) -> dict[str, Any]:
+    """Read the checkpoints ``members`` (paths or ``zoo:NAME``, at least two single nets of one spec, or of
+    the one spec ``common_spec`` finds), make one net of them with ``combine`` and write it as
+    ``out_dir/best.pt`` (its ``meta.<meta_key>`` naming each member with its sha256, iteration and best val) and ``out_dir/report.json`` (``command``, ``did``),
     each atomically. Nothing is written when a member is refused (:class:`BadInput` naming it).
 
     Returns:
@@ -62,7 +64,7 @@ def combine_checkpoints(members: list[str | Path], out_dir: Path, combine: Combi
         raise BadInput(None, f"{command} needs at least two checkpoints, got {len(members)}")
     paths = [resolve(m) for m in members]  # zoo:NAME: its file, checked against its card once
     ckpts = [load_checkpoint(p) for p in paths]
-    model, spec = combine(ckpts, _common_spec(members, paths, ckpts))
+    model, spec = combine(ckpts, common_spec(members, paths, ckpts))
     listed = [{"checkpoint": str(m), "sha256": sha256_file(p), "iteration": c.get("iteration"),
                "best_val": c.get("best_val")} for m, p, c in zip(members, paths, ckpts, strict=True)]
     kind = ckpts[0]["kind"]

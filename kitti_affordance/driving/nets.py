@@ -29,9 +29,9 @@ from torch import nn
 from torch.utils.data import Dataset
 
 from kitti_affordance.core.errors import BadInput
-from kitti_affordance.core.indicators import NAMES, denormalise, normalise
+from kitti_affordance.core.indicators import IN_LANE, NAMES, denormalise, normalise
 from kitti_affordance.core.indicators import mirror as mirror_indicators
-from kitti_affordance.driving.gates import N_GATES, decode_gated, gated_targets, mirror_outputs
+from kitti_affordance.driving.gates import ACT_NAMES, CAR_NAMES, N_GATES, decode_gated, gated_targets, mirror_outputs
 from kitti_affordance.sim.camera import TORCS_SIZE
 from kitti_affordance.training.layers import resize_antialiased
 
@@ -61,6 +61,7 @@ class AffordanceSpec:
     input_scale: float = 1.0  # the 280×210 image is resized by this inside the net (small only)
     gated: bool = False  # affordance: activity and car-present logits beside the 13 (driving/gates.py)
     members: int = 1  # > 1: the output average of that many nets of this spec (OutputAverage, beyond the paper)
+    routed: bool = False  # members = 2 read by system instead of averaged (RoutedOutputs, beyond the paper)
     mirror_tta: bool = False  # the reading it ships with: each frame also read flipped (AffordancePredictor); readers may override
 
     @property
@@ -162,16 +163,49 @@ class OutputAverage(nn.Module):
         return torch.stack([m(x) for m in self.members]).mean(dim=0)
 
 
+def in_lane_columns(n_outputs: int) -> torch.Tensor:
+    """Which of an affordance net's ``n_outputs`` raw outputs (13, or gated 13 + 12 + 5) belong to the
+    in-lane system (:data:`~kitti_affordance.core.indicators.IN_LANE`): bool, shape (n_outputs,)."""
+    names = NAMES + (ACT_NAMES + CAR_NAMES if n_outputs > len(NAMES) else ())
+    if len(names) != n_outputs:
+        raise ValueError(f"an affordance net has {len(NAMES)} or {len(NAMES) + N_GATES} outputs, not {n_outputs}")
+    return torch.tensor([n in IN_LANE for n in names])
+
+
+class RoutedOutputs(nn.Module):
+    """Two nets of one spec read by system (an option beyond the paper): ``B×D`` = member 1's raw outputs
+    on the in-lane system's columns (to_LL, to_ML, to_MR, to_RR, dist_LL, dist_MM, dist_RR: regressions,
+    activity and car logits) and member 0's on the rest (angle and the on-marking system)::
+
+        out[:, j] = member_1(x)[:, j]  if column j is in-lane  else  member_0(x)[:, j]
+
+    Mirroring maps each system onto itself, so mirror TTA of the routed outputs equals routing the
+    members' mirror-averaged outputs. Two forward passes a frame; state dict as :class:`OutputAverage`'s."""
+
+    def __init__(self, members: list[nn.Module], n_outputs: int) -> None:
+        super().__init__()
+        if len(members) != 2:
+            raise ValueError(f"a routed net has 2 members (on-marking, in-lane), got {len(members)}")
+        self.members = nn.ModuleList(members)
+        self.register_buffer("in_lane", in_lane_columns(n_outputs), persistent=False)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.where(self.in_lane, self.members[1](x), self.members[0](x))
+
+
 def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
     """The net of ``spec`` (``paper`` or ``small``; an :class:`OutputAverage` of ``members`` of them
-    when ``members > 1``)."""
+    when ``members > 1``, a :class:`RoutedOutputs` of two when ``routed``)."""
     if isinstance(spec, dict):
         spec = AffordanceSpec(**spec)
     if spec.members < 1:
         raise ValueError(f"members must be at least 1, got {spec.members}")
+    if spec.routed and (spec.task != "affordance" or spec.members != 2):
+        raise ValueError(f"routed applies to 2 affordance nets, got {spec.members} {spec.task} nets")
     if spec.members > 1:
-        one = dataclasses.replace(spec, members=1)
-        return OutputAverage([build_affordance_net(one) for _ in range(spec.members)])
+        one = dataclasses.replace(spec, members=1, routed=False)
+        nets = [build_affordance_net(one) for _ in range(spec.members)]
+        return RoutedOutputs(nets, spec.out_dim + spec.n_gates) if spec.routed else OutputAverage(nets)
     if spec.task not in TASKS:
         raise ValueError(f"unknown task {spec.task!r}; known: {', '.join(TASKS)}")
     if spec.gated and spec.task != "affordance":
