@@ -2,7 +2,7 @@
 inference (small nets, the light one of configs/affordance_light.yaml among them, and the paper net; untrained weights: the speed does not depend on them) on CPU,
 batch 1 under torch.inference_mode, contiguous (NCHW) and channels_last weights; the light gated
 net with mirror test-time averaging (``mirror_tta``: the net twice a step) and as the output average
-of 2 or 3 nets (``members``, driving/ensemble.py); a routed pair of width-2.0 nets (driving/routing.py);
+of 2 or 3 nets (``members``, driving/ensemble.py); routed pairs of width-2.0 and width-1.5 + 2.0 nets (driving/routing.py);
 and the render alone.
 
     .venv/bin/python benchmarks/drive.py [--steps 300]
@@ -68,12 +68,12 @@ def main() -> None:
         r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
         print(f"render + small gated net (width {width}, input_scale 0.5, members {k}), mirror_tta {tta}: "
               f"{r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
-    for width, tta in ((2.0, False), (2.0, True)):  # a routed pair (driving/routing.py): two nets, each system from one
-        spec = AffordanceSpec(task="affordance", model="small", width=width, input_scale=0.5, gated=True, members=2,
-                              routed=True)
+    for widths, tta in (((2.0, 2.0), False), ((2.0, 2.0), True), ((1.5, 2.0), True)):  # routed pairs (driving/routing.py)
+        spec = AffordanceSpec(task="affordance", model="small", width=max(widths), input_scale=0.5, gated=True,
+                              members=2, routed=True, member_widths=widths if widths[0] != widths[1] else ())
         r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
-        print(f"render + routed pair of small gated nets (width {width}, input_scale 0.5), mirror_tta {tta}: "
-              f"{r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
+        print(f"render + routed pair of small gated nets (widths {widths[0]} and {widths[1]}, input_scale 0.5), "
+              f"mirror_tta {tta}: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
 
 
 if __name__ == "__main__":

@@ -80,10 +80,14 @@ def combine_checkpoints(members: list[str | Path], out_dir: Path, combine: Combi
     return own
 
 
+def stacked_weights(ckpts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The state dict of the members' nets side by side: member ``i``'s weights under ``members.<i>.``."""
+    return {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()}
+
+
 def _stacked(ckpts: list[dict[str, Any]], spec: AffordanceSpec) -> tuple[dict[str, Any], AffordanceSpec]:
-    """Member ``i``'s weights under ``members.<i>.``, the spec with ``members = k``."""
-    model = {f"members.{i}.{k}": v for i, c in enumerate(ckpts) for k, v in c["model"].items()}
-    return model, dataclasses.replace(spec, members=len(ckpts))
+    """:func:`stacked_weights`, the spec with ``members = k``."""
+    return stacked_weights(ckpts), dataclasses.replace(spec, members=len(ckpts))
 
 
 def average_checkpoints(members: list[str | Path], out_dir: Path) -> dict[str, Any]:

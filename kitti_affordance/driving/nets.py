@@ -62,7 +62,11 @@ class AffordanceSpec:
     gated: bool = False  # affordance: activity and car-present logits beside the 13 (driving/gates.py)
     members: int = 1  # > 1: the output average of that many nets of this spec (OutputAverage, beyond the paper)
     routed: bool = False  # members = 2 read by system instead of averaged (RoutedOutputs, beyond the paper)
+    member_widths: tuple[float, ...] = ()  # routed: each member's width (empty: every member is ``width`` wide)
     mirror_tta: bool = False  # the reading it ships with: each frame also read flipped (AffordancePredictor); readers may override
+
+    def __post_init__(self) -> None:  # a list read back from a checkpoint or card compares equal to the tuple
+        object.__setattr__(self, "member_widths", tuple(float(w) for w in self.member_widths))
 
     @property
     def out_dim(self) -> int:
@@ -173,7 +177,7 @@ def in_lane_columns(n_outputs: int) -> torch.Tensor:
 
 
 class RoutedOutputs(nn.Module):
-    """Two nets of one spec read by system (an option beyond the paper): ``B×D`` = member 1's raw outputs
+    """Two nets alike but perhaps in width, read by system (an option beyond the paper): ``B×D`` = member 1's raw outputs
     on the in-lane system's columns (to_LL, to_ML, to_MR, to_RR, dist_LL, dist_MM, dist_RR: regressions,
     activity and car logits) and member 0's on the rest (angle and the on-marking system)::
 
@@ -195,16 +199,20 @@ class RoutedOutputs(nn.Module):
 
 def build_affordance_net(spec: AffordanceSpec | dict[str, Any]) -> nn.Module:
     """The net of ``spec`` (``paper`` or ``small``; an :class:`OutputAverage` of ``members`` of them
-    when ``members > 1``, a :class:`RoutedOutputs` of two when ``routed``)."""
+    when ``members > 1``, a :class:`RoutedOutputs` of two when ``routed``, each ``member_widths`` wide
+    where given)."""
     if isinstance(spec, dict):
         spec = AffordanceSpec(**spec)
     if spec.members < 1:
         raise ValueError(f"members must be at least 1, got {spec.members}")
     if spec.routed and (spec.task != "affordance" or spec.members != 2):
         raise ValueError(f"routed applies to 2 affordance nets, got {spec.members} {spec.task} nets")
+    if spec.member_widths and (not spec.routed or len(spec.member_widths) != spec.members):
+        raise ValueError(f"member_widths applies to the {spec.members} members of a routed pair, got {spec.member_widths}")
     if spec.members > 1:
-        one = dataclasses.replace(spec, members=1, routed=False)
-        nets = [build_affordance_net(one) for _ in range(spec.members)]
+        one = dataclasses.replace(spec, members=1, routed=False, member_widths=())
+        widths = spec.member_widths or (spec.width,) * spec.members
+        nets = [build_affordance_net(dataclasses.replace(one, width=w)) for w in widths]
         return RoutedOutputs(nets, spec.out_dim + spec.n_gates) if spec.routed else OutputAverage(nets)
     if spec.task not in TASKS:
         raise ValueError(f"unknown task {spec.task!r}; known: {', '.join(TASKS)}")
