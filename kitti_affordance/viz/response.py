@@ -34,18 +34,19 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
 
 def load_net(checkpoint: str | Path) -> tuple[nn.Module, tuple[int, int], str]:
     """(net in eval mode, input (H, W) px, kind) of an affordance/reflex or range checkpoint (of an
-    output average, ``zoo average``: its first member, the one whose layers are looked into)."""
+    output average, ``zoo average``, or a routed pair, ``zoo route``: its first member, the one whose layers
+    are looked into)."""
     from kitti_affordance.training.checkpoints import load_checkpoint
 
     ckpt = load_checkpoint(checkpoint)
     spec = ckpt.get("model_spec") or {}
     if "task" in spec:
-        from kitti_affordance.driving.nets import IMAGE_H, IMAGE_W, OutputAverage, affordance_predictor
+        from kitti_affordance.driving.nets import IMAGE_H, IMAGE_W, OutputAverage, RoutedOutputs, affordance_predictor
 
         pred, task = affordance_predictor(checkpoint, ckpt)  # the file is read once
         net = pred.net
-        if isinstance(net, OutputAverage):
-            log.info("%s averages %d nets; showing the first one's layers", checkpoint, len(net.members))
+        if isinstance(net, (OutputAverage, RoutedOutputs)):
+            log.info("%s reads %d nets; showing the first one's layers", checkpoint, len(net.members))
             net = net.members[0]
         return net.eval(), (IMAGE_H, IMAGE_W), task
     from kitti_affordance.ranging.evaluate import load_range_net

@@ -111,3 +111,15 @@ def test_nets_that_differ_in_more_than_width_are_refused_naming_the_file(tmp_pat
     with pytest.raises(BadInput, match="b.pt.*more than width"):
         route_checkpoints(a, b, tmp_path / "W")
     assert not (tmp_path / "W").exists()
+
+
+def test_the_pictures_look_into_the_first_member(tmp_path: Path) -> None:
+    from kitti_affordance.driving.nets import SmallAffordanceNet
+    from kitti_affordance.viz.response import load_net
+
+    wide = dataclasses.replace(SPEC, width=0.5)
+    a, b = _save(tmp_path / "a.pt", member_state(1)), _save(tmp_path / "b.pt", member_state(2, wide), wide)
+    route_checkpoints(a, b, tmp_path / "W")
+    net, size, task = load_net(tmp_path / "W" / "best.pt")
+    assert isinstance(net, SmallAffordanceNet) and task == "affordance" and size == (210, 280)
+    torch.testing.assert_close(net.state_dict()["head.1.weight"], member_state(1)["head.1.weight"])
