@@ -70,7 +70,7 @@ def main() -> None:
               f"{r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")
     for widths, tta in (((2.0, 2.0), False), ((2.0, 2.0), True), ((1.5, 2.0), True)):  # routed pairs (driving/routing.py)
         spec = AffordanceSpec(task="affordance", model="small", width=max(widths), input_scale=0.5, gated=True,
-                              members=2, routed=True, member_widths=widths if widths[0] != widths[1] else ())
+                              members=2, routed=True, member_widths=widths)
         r = run(max(50, args.steps // 3), AffordancePredictor(build_affordance_net(spec), spec, mirror_tta=tta))
         print(f"render + routed pair of small gated nets (widths {widths[0]} and {widths[1]}, input_scale 0.5), "
               f"mirror_tta {tta}: {r:.1f} steps/s = {r / 10:.1f}x real time at 10 Hz")

@@ -34,7 +34,7 @@ zoo add near --from runs/near --card provenance/near.yaml
 zoo average --out runs/avg runs/a/best.pt runs/b/best.pt
 # (maintainers) their weight average, one net (for nets fine-tuned from one ancestor): runs/soup/best.pt
 zoo soup --out runs/soup runs/a/best.pt runs/b/best.pt
-# (maintainers) each indicator system read by its own net (the narrower widened): runs/route/best.pt
+# (maintainers) each indicator system read by its own net, each at its own width: runs/route/best.pt
 zoo route --out runs/route --on-marking runs/a/best.pt --in-lane runs/b/best.pt
 """
 
@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         elif action == "route":
             from kitti_affordance.driving.routing import route_checkpoints
 
-            rep = route_checkpoints(args.on_marking, args.in_lane, args.out)
+            route_checkpoints(args.on_marking, args.in_lane, args.out)
             print(f"{args.out / 'best.pt'}: {args.on_marking} reads angle and the on-marking system, "
                   f"{args.in_lane} the in-lane system")
         else:

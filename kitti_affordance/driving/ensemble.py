@@ -51,8 +51,8 @@ def combine_checkpoints(members: list[str | Path], out_dir: Path, combine: Combi
                         meta_key: str, did: str, common_spec: CommonSpec = _common_spec) -> dict[str, Any]:
     """Read the checkpoints ``members`` (paths or ``zoo:NAME``, at least two single nets of one spec, or of
     the one spec ``common_spec`` finds), make one net of them with ``combine`` and write it as
-    ``out_dir/best.pt`` (its ``meta.<meta_key>`` naming each member with its sha256, iteration and best val) and ``out_dir/report.json`` (``command``, ``did``),
-    each atomically. Nothing is written when a member is refused (:class:`BadInput` naming it).
+    ``out_dir/best.pt`` (its ``meta.<meta_key>`` naming each member with its sha256, iteration and best
+    val) and ``out_dir/report.json`` (``command``, ``did``), each atomically. Nothing is written when a member is refused (:class:`BadInput` naming it).
 
     Returns:
         The report's own keys: ``{"kind", "members": [{"checkpoint", "sha256", "iteration",

@@ -33,8 +33,7 @@ def _pair_spec(members: list[str | Path], paths: list[Path], ckpts: list[dict[st
         if dataclasses.replace(s, width=first.width) != first:
             raise BadInput(p, f"differs from {members[0]} in more than width ({spec_dict(s)} against {spec_dict(first)})")
     widths = tuple(s.width for s in specs)
-    return dataclasses.replace(first, width=max(widths), members=2, routed=True,
-                               member_widths=widths if len(set(widths)) > 1 else ())
+    return dataclasses.replace(first, width=max(widths), members=2, routed=True, member_widths=widths)
 
 
 def _side_by_side(ckpts: list[dict[str, Any]], spec: AffordanceSpec) -> tuple[dict[str, Any], AffordanceSpec]:
